@@ -1,0 +1,60 @@
+# Dexter arm: 8-DOF cable-actuated anthropomorphic arm (seed 001).
+# Units are in every key name. Joint order J0..J7 = DH rows 1..8.
+name: dexter
+
+# Standard DH, A_i = Rz(theta_i) Tz(d_i) Tx(a_i) Rx(alpha_i) (seed 001 table).
+# Joint limits: J0 +-175 deg (the 350 deg workspace), J1..J7 +-120 deg.
+joints:
+  - {name: J0, type: revolute, a_mm: 0.0,    d_mm: 0.0,   alpha_deg: 90.0,  limits_deg: [-175.0, 175.0]}
+  - {name: J1, type: revolute, a_mm: 144.0,  d_mm: 450.0, alpha_deg: -90.0, limits_deg: [-120.0, 120.0]}
+  - {name: J2, type: revolute, a_mm: 0.0,    d_mm: 0.0,   alpha_deg: 90.0,  limits_deg: [-120.0, 120.0]}
+  - {name: J3, type: revolute, a_mm: -100.0, d_mm: 350.0, alpha_deg: -90.0, limits_deg: [-120.0, 120.0]}
+  - {name: J4, type: revolute, a_mm: 0.0,    d_mm: 0.0,   alpha_deg: 90.0,  limits_deg: [-120.0, 120.0]}
+  - {name: J5, type: revolute, a_mm: -24.0,  d_mm: 250.0, alpha_deg: -90.0, limits_deg: [-120.0, 120.0]}
+  - {name: J6, type: revolute, a_mm: 0.0,    d_mm: 0.0,   alpha_deg: 90.0,  limits_deg: [-120.0, 120.0]}
+  - {name: J7, type: revolute, a_mm: 100.0,  d_mm: 0.0,   alpha_deg: 0.0,   limits_deg: [-120.0, 120.0]}
+
+# Elbow angle: shoulder, elbow and wrist are the origins of DH frames 2, 4, 6.
+elbow: {shoulder_frame: 2, elbow_frame: 4, wrist_frame: 6}
+
+# Home pose, degrees. q = 0 is the stretched (singular) arm; this pose bends
+# J2, J4 and J6 so that the arm is far from singularities (manipulability
+# 0.26 m^3/rad^3, elbow 170 mm off the shoulder-wrist line) and from every
+# limit. End effector at (529.0, -581.5, 0.0) mm, ZYZ (75, 90, 90) deg,
+# elbow angle 90 deg.
+home: [0.0, 0.0, 60.0, 0.0, 60.0, 0.0, 45.0, 0.0]
+
+limits:
+  max_velocity: [25.0, 25.0, 35.0, 35.0, 45.0, 45.0, 60.0, 60.0]       # deg/s
+  max_acceleration: [50.0, 50.0, 70.0, 70.0, 90.0, 90.0, 120.0, 120.0] # deg/s^2
+  max_effort_nm: [80.0, 120.0, 60.0, 40.0, 20.0, 15.0, 6.0, 6.0]       # N m, motor torque at the joint
+  max_cartesian_speed_m_s: 0.2       # m/s at velocity ratio 1.0 (seed 001)
+  max_angular_speed_deg_s: 45.0      # deg/s of end-effector rotation at velocity ratio 1.0
+
+# Encoders: q = theta * 360 / (R k) (seed 001). theta in counts, q in degrees.
+encoders:
+  resolution_counts_per_turn: [16384, 16384, 16384, 16384, 16384, 16384, 16384, 16384]  # R
+  reduction_ratio: [160.0, 160.0, 100.0, 100.0, 80.0, 80.0, 50.0, 50.0]                    # k
+
+# Mass properties. 40 kg in all: base 6 kg, link 1 (trunk, carries the motors
+# of J2..J7) 18 kg, light distal links. Link i moves with joint J(i-1).
+# com_mm and inertia_kgm2 [ixx, iyy, izz, ixy, ixz, iyz] are expressed in DH frame i.
+base_mass_kg: 6.0
+links:
+  - {mass_kg: 18.0, com_mm: [0.0, 0.0, 150.0],    inertia_kgm2: [0.17145, 0.17145, 0.0729, 0.0, 0.0, 0.0], radius_mm: 90.0}
+  - {mass_kg: 7.0,  com_mm: [-126.5, 170.5, 0.0], inertia_kgm2: [0.1624, 0.02067, 0.17047, 0.02083, 0.0, 0.0], radius_mm: 60.0}
+  - {mass_kg: 1.5,  com_mm: [0.0, 0.0, 0.0],      inertia_kgm2: [0.0015, 0.0015, 0.0015, 0.0, 0.0, 0.0], radius_mm: 50.0}
+  - {mass_kg: 3.5,  com_mm: [88.9, 136.1, 0.0],   inertia_kgm2: [0.04899, 0.00605, 0.05066, -0.00529, 0.0, 0.0], radius_mm: 50.0}
+  - {mass_kg: 1.0,  com_mm: [0.0, 0.0, 0.0],      inertia_kgm2: [0.00064, 0.00064, 0.00064, 0.0, 0.0, 0.0], radius_mm: 40.0}
+  - {mass_kg: 1.5,  com_mm: [22.9, 114.1, 0.0],   inertia_kgm2: [0.00965, 0.00117, 0.00962, -0.00018, 0.0, 0.0], radius_mm: 40.0}
+  - {mass_kg: 0.5,  com_mm: [0.0, 0.0, 0.0],      inertia_kgm2: [0.00018, 0.00018, 0.00018, 0.0, 0.0, 0.0], radius_mm: 30.0}
+  - {mass_kg: 1.0,  com_mm: [-50.0, 0.0, 0.0],    inertia_kgm2: [0.00045, 0.00106, 0.00106, 0.0, 0.0, 0.0], radius_mm: 30.0}
+
+# Optional payload at the end effector (driver parameter `payload`, off by default).
+payload:
+  mass_kg: 2.0
+  com_mm: [0.0, 0.0, 50.0]          # in the end-effector frame
+  radius_mm: 40.0
+
+# Where DH frame 0 sits above the simulated floor (the arm reaches 1050 mm in every direction).
+mount_height_mm: 1200.0

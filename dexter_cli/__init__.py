@@ -1,0 +1,1 @@
+"""The ``dexter`` command line: offline kinematics and, later, arm commands."""

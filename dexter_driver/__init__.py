@@ -1,0 +1,1 @@
+"""dexter_driver package."""

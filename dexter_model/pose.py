@@ -1,0 +1,123 @@
+"""Conversions between homogeneous transforms and Dexter pose vectors.
+
+A Dexter pose is ``p = [x, y, z, phi, theta, psi]``: position in mm and
+orientation as Z-Y-Z Euler angles in degrees, ``R = Rz(phi) Ry(theta) Rz(psi)``.
+Internally the model uses metres and rotation matrices.
+"""
+
+import warnings
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+# Below this sin(theta) the Z-Y-Z decomposition is degenerate (theta = 0 or
+# 180 deg): only phi + psi (or phi - psi) is defined, so psi is set to 0.
+_GIMBAL_EPS = 1e-9
+
+
+def zyz_to_matrix(phi, theta, psi):
+    """Rotation matrix of Z-Y-Z Euler angles.
+
+    Parameters
+    ----------
+    phi, theta, psi : float
+        Euler angles, radians, ``R = Rz(phi) Ry(theta) Rz(psi)``.
+
+    Returns
+    -------
+    numpy.ndarray
+        3x3 rotation matrix.
+    """
+    return Rotation.from_euler("ZYZ", [phi, theta, psi]).as_matrix()
+
+
+def matrix_to_zyz(R):
+    """Z-Y-Z Euler angles of a rotation matrix, deterministic at gimbal lock.
+
+    Parameters
+    ----------
+    R : array_like
+        3x3 rotation matrix.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``[phi, theta, psi]`` in radians, phi and psi in (-pi, pi], theta in
+        [0, pi]. When theta is 0 or pi, psi is 0 and phi carries the whole
+        rotation about z.
+    """
+    R = np.asarray(R, dtype=float)
+    s_theta = np.hypot(R[0, 2], R[1, 2])
+    theta = np.arctan2(s_theta, R[2, 2])
+    if s_theta > _GIMBAL_EPS:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore")
+            phi, theta, psi = Rotation.from_matrix(R).as_euler("ZYZ")
+    elif R[2, 2] > 0:
+        # R = Rz(phi + psi): put it all in phi.
+        phi, theta, psi = np.arctan2(R[1, 0], R[0, 0]), 0.0, 0.0
+    else:
+        # R = Rz(phi) Ry(pi) Rz(psi) = Rz(phi - psi) Ry(pi): psi = 0.
+        phi, theta, psi = np.arctan2(-R[0, 1], R[1, 1]), np.pi, 0.0
+    return np.array([_wrap(phi), theta, _wrap(psi)])
+
+
+def _wrap(angle):
+    """Wrap an angle to (-pi, pi]."""
+    wrapped = (angle + np.pi) % (2.0 * np.pi) - np.pi
+    return np.pi if wrapped == -np.pi else wrapped
+
+
+def transform_to_pose(T):
+    """Dexter pose of a homogeneous transform.
+
+    Parameters
+    ----------
+    T : array_like
+        4x4 transform, translation in metres.
+
+    Returns
+    -------
+    numpy.ndarray
+        ``[x, y, z, phi, theta, psi]``: mm and degrees.
+    """
+    T = np.asarray(T, dtype=float)
+    return np.concatenate([T[:3, 3] * 1000.0, np.degrees(matrix_to_zyz(T[:3, :3]))])
+
+
+def pose_to_transform(p):
+    """Homogeneous transform of a Dexter pose.
+
+    Parameters
+    ----------
+    p : array_like
+        ``[x, y, z, phi, theta, psi]``: mm and degrees.
+
+    Returns
+    -------
+    numpy.ndarray
+        4x4 transform, translation in metres.
+    """
+    p = np.asarray(p, dtype=float)
+    if p.shape != (6,):
+        raise ValueError(f"a pose has 6 values [x y z phi theta psi], got shape {p.shape}")
+    T = np.eye(4)
+    T[:3, :3] = zyz_to_matrix(*np.radians(p[3:]))
+    T[:3, 3] = p[:3] / 1000.0
+    return T
+
+
+def rotation_error(R_goal, R):
+    """Rotation vector taking ``R`` to ``R_goal``, in the base frame.
+
+    Parameters
+    ----------
+    R_goal, R : array_like
+        3x3 rotation matrices.
+
+    Returns
+    -------
+    numpy.ndarray
+        Axis times angle (rad) of ``R_goal R^T``.
+    """
+    return Rotation.from_matrix(np.asarray(R_goal) @ np.asarray(R).T).as_rotvec()

@@ -1,0 +1,32 @@
+"""ROS 2 (ament_python) package ``dexter``: the Dexter arm driver suite."""
+
+from glob import glob
+
+from setuptools import find_packages, setup
+
+PACKAGE = "dexter"
+
+setup(
+    name=PACKAGE,
+    version="0.1.0",
+    packages=find_packages(include=["dexter_model*", "dexter_driver*", "dexter_planner*", "dexter_control*", "dexter_cli*"]),
+    data_files=[
+        ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
+        (f"share/{PACKAGE}", ["package.xml"]),
+        (f"share/{PACKAGE}/config", glob("config/*.yaml")),
+    ],
+    install_requires=["setuptools"],
+    zip_safe=True,
+    maintainer="Dexter maintainers",
+    maintainer_email="maintainers@dexter-robotics.org",
+    description="ROS 2 driver suite emulating the Dexter 8-DOF arm on a PyBullet simulation",
+    license="Apache-2.0",
+    entry_points={
+        "console_scripts": [
+            "dexter = dexter_cli.main:main",
+            "dexter_driver = dexter_driver.node:main",
+            "dexter_planner = dexter_planner.node:main",
+            "dexter_controller = dexter_control.node:main",
+        ],
+    },
+)
