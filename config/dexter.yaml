@@ -27,7 +27,7 @@ home: [0.0, 0.0, 60.0, 0.0, 60.0, 0.0, 45.0, 0.0]
 limits:
   max_velocity: [25.0, 25.0, 35.0, 35.0, 45.0, 45.0, 60.0, 60.0]       # deg/s
   max_acceleration: [50.0, 50.0, 70.0, 70.0, 90.0, 90.0, 120.0, 120.0] # deg/s^2
-  max_effort_nm: [80.0, 120.0, 60.0, 40.0, 20.0, 15.0, 6.0, 6.0]       # N m, motor torque at the joint
+  max_effort_nm: [150.0, 120.0, 60.0, 40.0, 20.0, 15.0, 6.0, 6.0]       # N m, motor torque at the joint
   max_cartesian_speed_m_s: 0.2       # m/s at velocity ratio 1.0 (seed 001)
   max_angular_speed_deg_s: 45.0      # deg/s of end-effector rotation at velocity ratio 1.0
 
@@ -58,3 +58,27 @@ payload:
 
 # Where DH frame 0 sits above the simulated floor (the arm reaches 1050 mm in every direction).
 mount_height_mm: 1200.0
+
+# Driver (the simulated controller box). Gains: a triple closed-loop pole at
+# p rad/s for a design inertia B (kg m^2): Kp = 3 p^2 B, Kd = 3 p B, Ki = p^3 B,
+# setpoint weight 0.5 (0.5 % overshoot on a step). B was chosen inside each
+# joint's inertia range over the workspace (with and without payload) so the
+# loop stays stable for inertias up to 9x the design value.
+driver:
+  control_rate_hz: 1000.0          # physics step + PID, Hz (up to 3000)
+  state_rate_hz: 250.0             # joint_states / ee_pose publish rate, Hz (of sim time)
+  command_timeout_s: 0.02          # sim s past the last reference before holding
+  velocity_filter_cutoff_hz: 150.0 # encoder velocity low-pass, Hz
+  # With the payload on, every gain of a joint is multiplied by this factor:
+  # the ratio of its inertia at home with and without the 2 kg payload, which
+  # keeps the closed-loop poles where they were designed.
+  payload_gain_scale: [1.2, 1.4, 1.35, 1.85, 1.9, 6.9, 8.1, 6.9]
+  pid:                             # per joint: design p [rad/s], B [kg m^2]
+    J0: {kp_nm_per_rad: 2178.0, ki_nm_per_rad_s: 7986.0,  kd_nm_s_per_rad: 198.0, setpoint_weight: 0.5, integral_limit_nm: 100.0}  # p 11, B 6.0
+    J1: {kp_nm_per_rad: 1800.0, ki_nm_per_rad_s: 12000.0, kd_nm_s_per_rad: 90.0,  setpoint_weight: 0.5, integral_limit_nm: 100.0}  # p 20, B 1.5
+    J2: {kp_nm_per_rad: 972.0,  ki_nm_per_rad_s: 5832.0,  kd_nm_s_per_rad: 54.0,  setpoint_weight: 0.5, integral_limit_nm: 50.0}   # p 18, B 1.0
+    J3: {kp_nm_per_rad: 270.0,  ki_nm_per_rad_s: 2700.0,  kd_nm_s_per_rad: 9.0,   setpoint_weight: 0.5, integral_limit_nm: 30.0}   # p 30, B 0.1
+    J4: {kp_nm_per_rad: 281.25, ki_nm_per_rad_s: 2343.75, kd_nm_s_per_rad: 11.25, setpoint_weight: 0.5, integral_limit_nm: 15.0}   # p 25, B 0.15
+    J5: {kp_nm_per_rad: 13.5,   ki_nm_per_rad_s: 135.0,   kd_nm_s_per_rad: 0.45,  setpoint_weight: 0.5, integral_limit_nm: 10.0}   # p 30, B 0.005
+    J6: {kp_nm_per_rad: 16.2,   ki_nm_per_rad_s: 162.0,   kd_nm_s_per_rad: 0.54,  setpoint_weight: 0.5, integral_limit_nm: 5.0}    # p 30, B 0.006
+    J7: {kp_nm_per_rad: 16.2,   ki_nm_per_rad_s: 162.0,   kd_nm_s_per_rad: 0.54,  setpoint_weight: 0.5, integral_limit_nm: 5.0}    # p 30, B 0.006

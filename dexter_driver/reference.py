@@ -1,0 +1,92 @@
+"""Joint reference for the servo loop: a held position or a timestamped command horizon.
+
+The controller sends, at its own rate, the reference for the current instant
+and the next few periods. The driver interpolates it at the control rate
+(cubic Hermite on position and velocity, linear on the feed-forward torque),
+so that a late command is ridden through; only when simulated time runs past
+the last sample by more than ``command_timeout`` does the watchdog trip.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass
+class Horizon:
+    """A validated command horizon in absolute simulated time.
+
+    Attributes
+    ----------
+    times : numpy.ndarray
+        Sample times, s of sim time, strictly increasing, shape (N,).
+    position, velocity, effort : numpy.ndarray
+        Shape (N, n): rad, rad/s, N m.
+    motion_id : int
+        Motion the command belongs to.
+    """
+
+    times: np.ndarray
+    position: np.ndarray
+    velocity: np.ndarray
+    effort: np.ndarray
+    motion_id: int = 0
+
+    def sample(self, t):
+        """Reference (position, velocity, effort) at sim time ``t``; clamped outside the horizon."""
+        times = self.times
+        if t <= times[0]:
+            return self.position[0], self.velocity[0], self.effort[0]
+        if t >= times[-1]:
+            return self.position[-1], np.zeros_like(self.velocity[-1]), self.effort[-1]
+        k = int(np.searchsorted(times, t, side="right")) - 1
+        h = times[k + 1] - times[k]
+        s = (t - times[k]) / h
+        p0, p1 = self.position[k], self.position[k + 1]
+        v0, v1 = self.velocity[k] * h, self.velocity[k + 1] * h
+        s2, s3 = s * s, s * s * s
+        position = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * v0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * v1
+        velocity = ((6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * v0 + (-6 * s2 + 6 * s) * p1 + (3 * s2 - 2 * s) * v1) / h
+        effort = self.effort[k] + s * (self.effort[k + 1] - self.effort[k])
+        return position, velocity, effort
+
+
+def validate_horizon(times, position, velocity, effort, lower, upper, effort_limit):
+    """Check a command horizon; returns an error message, or "" when it is acceptable.
+
+    Parameters
+    ----------
+    times : numpy.ndarray
+        Sample times, s, shape (N,).
+    position, velocity, effort : numpy.ndarray
+        Flat arrays of N x n values (rad, rad/s, N m), row-major.
+    lower, upper : numpy.ndarray
+        Joint position limits, rad.
+    effort_limit : numpy.ndarray
+        Joint torque limits, N m.
+    """
+    n = lower.size
+    count = times.size
+    if count == 0:
+        return "command has no samples"
+    for name, values in (("position", position), ("velocity", velocity), ("effort", effort)):
+        if values.size != count * n:
+            return f"command {name} has {values.size} values, expected {count} samples x {n} joints = {count * n}"
+    for name, values in (("sample_times", times), ("position", position), ("velocity", velocity), ("effort", effort)):
+        if not np.all(np.isfinite(values)):
+            return f"command {name} contains a non-finite value"
+    if count > 1 and np.any(np.diff(times) <= 0.0):
+        return "command sample_times must be strictly increasing"
+    q = position.reshape(count, n)
+    outside = (q < lower) | (q > upper)
+    if np.any(outside):
+        k, j = np.argwhere(outside)[0]
+        return (
+            f"reference J{j} = {np.degrees(q[k, j]):.3f} deg (sample {k}) outside the joint limits "
+            f"[{np.degrees(lower[j]):.1f}, {np.degrees(upper[j]):.1f}] deg"
+        )
+    tau = np.abs(effort.reshape(count, n))
+    if np.any(tau > effort_limit):
+        k, j = np.argwhere(tau > effort_limit)[0]
+        return f"feed-forward J{j} = {tau[k, j]:.3f} N m (sample {k}) above the effort limit {effort_limit[j]:.1f} N m"
+    return ""
