@@ -9,7 +9,7 @@ PACKAGE = "dexter"
 setup(
     name=PACKAGE,
     version="0.1.0",
-    packages=find_packages(include=["dexter_model*", "dexter_driver*", "dexter_planner*", "dexter_control*", "dexter_cli*"]),
+    packages=find_packages(include=["dexter_model*", "dexter_driver*", "dexter_planner*", "dexter_control*", "dexter_cli*", "dexter_common*"]),
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),

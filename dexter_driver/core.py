@@ -7,14 +7,13 @@ time is kept as an integer step count, so it never drifts.
 """
 
 import threading
-import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
 from .encoder import Encoders
 from .pid import JointPid, PidGains
-from .reference import Horizon, validate_horizon
+from .reference import Horizon, stop_ramp, validate_horizon
 from .sim import ArmSimulation
 
 
@@ -43,14 +42,9 @@ class Measurement:
 class LoopStatistics:
     """Diagnostics of the servo loop."""
 
-    steps: int = 0
-    overruns: int = 0
-    skipped_steps: int = 0
-    cpu_time_s: float = 0.0
     watchdog_trips: int = 0
     refused_commands: int = 0
     last_refusal: str = ""
-    cpu_samples: list = field(default_factory=list)
 
 
 class DriverCore:
@@ -97,8 +91,8 @@ class DriverCore:
         self._horizon = None
         self._hold = None
         self._last_effort = np.zeros(self.n)
-        self._motion_id = 0
         self.watchdog_tripped = False
+        self._zeros = np.zeros(self.n)
         self._reset_to(model.home)
 
     def _reset_to(self, q):
@@ -164,11 +158,25 @@ class DriverCore:
             self._pending = horizon
         return ""
 
-    def hold(self, motion_id=0):
-        """Hold the current measured position (stop, abort, or an explicit hold command)."""
+    def hold(self, position=None):
+        """Hold ``position`` (rad, validated against the limits) or, by default, the measured position.
+
+        Returns "" when accepted, else the reason for refusal.
+        """
+        if position is not None:
+            position = np.asarray(position, dtype=float)
+            reason = validate_horizon(np.zeros(1), position, np.zeros(self.n), np.zeros(self.n), self.lower,
+                                      self.upper, self.model.limits.effort)
+            if reason:
+                return reason
         with self._lock:
-            self._pending = "hold"
-            self._motion_id = motion_id
+            self._pending = ("hold", position)
+        return ""
+
+    def stop(self):
+        """Controlled stop: decelerate every joint at its acceleration limit, then hold."""
+        with self._lock:
+            self._pending = "stop"
 
     def measurement(self):
         """The latest measurement (a consistent snapshot, safe from any thread)."""
@@ -190,33 +198,40 @@ class DriverCore:
         if isinstance(pending, Horizon):
             self._horizon = pending
             self.watchdog_tripped = False
+        elif pending == "stop":
+            m = self._measurement
+            self._horizon = stop_ramp(self.time, q_meas, m.velocity, self._last_effort if self._horizon is not None
+                                      else np.zeros(self.n), self.model.limits.acceleration, self.lower,
+                                      self.upper, 4.0 * self.period)
         else:
-            self._enter_hold(q_meas)
+            self._enter_hold(q_meas if pending[1] is None else pending[1])
 
-    def _enter_hold(self, q_meas):
-        """Hold where the arm is, carrying the last feed-forward into the integrator (bumpless)."""
-        if self._horizon is not None and not self.gravity_compensation:
-            ki = np.where(self.pid.gains.ki > 0, self.pid.gains.ki, 1.0)
-            self.pid.integral += np.where(self.pid.gains.ki > 0, self._last_effort / ki, 0.0)
+    def _enter_hold(self, position):
+        """Hold ``position``, carrying the last feed-forward torque into the integrator (bumpless)."""
+        if self._horizon is not None:
+            self.pid.add_integral_torque(self._last_effort)
+            self._last_effort = np.zeros(self.n)
         self._horizon = None
-        self._hold = q_meas.copy()
+        self._hold = np.array(position, dtype=float)
         self.pid.reset_jump(self._hold)
 
     def step(self):
         """Run one control period; returns the measurement taken at its start."""
-        started = time.process_time()
         t = self.time
         q_true, _ = self.sim.state()
         q_meas, qd_meas = self.encoders.sample(q_true)
         self._take_pending(q_meas)
         horizon = self._horizon
-        if horizon is not None and t > horizon.times[-1] + self.command_timeout:
+        if horizon is not None and horizon.hold_after and t > horizon.times[-1]:
+            self._enter_hold(horizon.position[-1])
+            horizon = None
+        elif horizon is not None and t > horizon.times[-1] + self.command_timeout:
             self.stats.watchdog_trips += 1
             self.watchdog_tripped = True
             self._enter_hold(q_meas)
             horizon = None
         if horizon is None:
-            reference, reference_velocity, feedforward = self._hold, np.zeros(self.n), np.zeros(self.n)
+            reference, reference_velocity, feedforward = self._hold, self._zeros, self._zeros
         else:
             reference, reference_velocity, feedforward = horizon.sample(t)
             self._last_effort = feedforward
@@ -228,9 +243,6 @@ class DriverCore:
         with self._lock:
             self._measurement = measurement
         self._steps += 1
-        cpu = time.process_time() - started
-        self.stats.steps += 1
-        self.stats.cpu_time_s += cpu
         return measurement
 
     def close(self):

@@ -29,6 +29,7 @@ class Encoders:
         if np.any(resolution <= 0) or np.any(reduction <= 0):
             raise ValueError("encoder resolution R and reducer ratio k must be > 0")
         self.rad_per_count = 2.0 * np.pi / (resolution * reduction)
+        self._counts_per_rad = 1.0 / self.rad_per_count
         self.period = float(period)
         self._alpha = 1.0 - np.exp(-2.0 * np.pi * velocity_cutoff_hz * self.period)
         self.counts = None
@@ -36,7 +37,7 @@ class Encoders:
 
     def count(self, q):
         """Encoder counts theta of joint positions ``q`` (rad)."""
-        return np.round(np.asarray(q) / self.rad_per_count)
+        return np.rint(q * self._counts_per_rad)
 
     def reset(self, q):
         """Start from positions ``q`` (rad) at rest."""
@@ -52,10 +53,11 @@ class Encoders:
             Measured position (rad) and filtered velocity (rad/s).
         """
         counts = self.count(q)
-        raw_velocity = (counts - self.counts) * self.rad_per_count / self.period
-        self.velocity += self._alpha * (raw_velocity - self.velocity)
+        position = counts * self.rad_per_count
+        raw_velocity = (position - self.counts * self.rad_per_count) / self.period
+        self.velocity = self.velocity + self._alpha * (raw_velocity - self.velocity)
         self.counts = counts
-        return counts * self.rad_per_count, self.velocity.copy()
+        return position, self.velocity
 
     @property
     def position(self):

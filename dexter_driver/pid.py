@@ -104,6 +104,13 @@ class JointPid:
         self.integral = np.zeros(n)
         self._jump = np.zeros(n)
         self._last_reference = None
+        has_ki = gains.ki > 0
+        safe_ki = np.where(has_ki, gains.ki, 1.0)
+        # Precomputed per-joint constants keep the 1 kHz update to a few array operations.
+        self._integral_bound = np.where(has_ki, gains.integral_limit / safe_ki, 0.0)
+        self._safe_ki = safe_ki
+        self._has_ki = has_ki
+        self._low = -gains.effort_limit
 
     def reset(self, reference=None, integral_torque=None):
         """Clear the state; optionally preload the integral torque (N m), e.g. the holding torque."""
@@ -111,8 +118,11 @@ class JointPid:
         self._last_reference = None if reference is None else np.array(reference, dtype=float)
         self.integral[:] = 0.0
         if integral_torque is not None:
-            ki = np.where(self.gains.ki > 0, self.gains.ki, 1.0)
-            self.integral[:] = np.where(self.gains.ki > 0, np.asarray(integral_torque) / ki, 0.0)
+            self.add_integral_torque(integral_torque)
+
+    def add_integral_torque(self, torque):
+        """Add ``torque`` (N m) to the integral term, e.g. a feed-forward being handed over (bumpless)."""
+        self.integral += np.where(self._has_ki, np.asarray(torque, dtype=float) / self._safe_ki, 0.0)
 
     def reset_jump(self, reference):
         """Forget unpredicted reference jumps, e.g. when switching to hold at ``reference`` (rad)."""
@@ -137,23 +147,16 @@ class JointPid:
             Saturated joint torque, N m.
         """
         g = self.gains
-        if self._last_reference is None:
-            self._last_reference = reference.copy()
-        unpredicted = reference - self._last_reference - reference_velocity * self.period
-        self._jump = self._jump * self._jump_decay + unpredicted
-        self._last_reference = reference.copy()
+        last = self._last_reference if self._last_reference is not None else reference
+        self._jump *= self._jump_decay
+        self._jump += reference - last - reference_velocity * self.period
+        self._last_reference = reference
         # The shaped error feeds P and I alike: the prefilter form of setpoint weighting.
         error = reference - self._unweighted * self._jump - position
-        raw = (
-            g.kp * error
-            + g.ki * self.integral
-            + g.kd * (reference_velocity - velocity)
-            + feedforward
-        )
-        torque = np.clip(raw, -g.effort_limit, g.effort_limit)
+        raw = g.kp * error + g.ki * self.integral + g.kd * (reference_velocity - velocity) + feedforward
+        torque = np.minimum(np.maximum(raw, self._low), g.effort_limit)
         # Conditional integration: do not wind up against the saturation.
-        saturated = (raw != torque) & (np.sign(error) == np.sign(raw))
-        self.integral += np.where(saturated, 0.0, error * self.period)
-        bound = np.where(g.ki > 0, g.integral_limit / np.where(g.ki > 0, g.ki, 1.0), 0.0)
-        np.clip(self.integral, -bound, bound, out=self.integral)
+        winding = (raw != torque) & (raw * error > 0.0)
+        self.integral += np.where(winding, 0.0, error * self.period)
+        np.minimum(np.maximum(self.integral, -self._integral_bound), self._integral_bound, out=self.integral)
         return torque

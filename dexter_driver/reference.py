@@ -24,6 +24,9 @@ class Horizon:
         Shape (N, n): rad, rad/s, N m.
     motion_id : int
         Motion the command belongs to.
+    hold_after : bool
+        At the end, hold the last sample (a planned end, e.g. a stop ramp)
+        instead of waiting for more commands until the watchdog trips.
     """
 
     times: np.ndarray
@@ -31,6 +34,7 @@ class Horizon:
     velocity: np.ndarray
     effort: np.ndarray
     motion_id: int = 0
+    hold_after: bool = False
 
     def sample(self, t):
         """Reference (position, velocity, effort) at sim time ``t``; clamped outside the horizon."""
@@ -90,3 +94,33 @@ def validate_horizon(times, position, velocity, effort, lower, upper, effort_lim
         k, j = np.argwhere(tau > effort_limit)[0]
         return f"feed-forward J{j} = {tau[k, j]:.3f} N m (sample {k}) above the effort limit {effort_limit[j]:.1f} N m"
     return ""
+
+
+def stop_ramp(t, position, velocity, effort, deceleration, lower, upper, dt):
+    """Horizon that brings every joint to rest at its maximum deceleration.
+
+    Parameters
+    ----------
+    t : float
+        Sim time of the start, s.
+    position, velocity, effort : numpy.ndarray
+        Measured state (rad, rad/s) and the feed-forward torque to keep (N m).
+    deceleration : numpy.ndarray
+        Per-joint deceleration, rad/s^2.
+    lower, upper : numpy.ndarray
+        Joint limits, rad; the ramp never leaves them.
+    dt : float
+        Sample spacing, s.
+
+    Returns
+    -------
+    Horizon
+        Ends at rest with ``hold_after`` set.
+    """
+    stop_time = np.abs(velocity) / deceleration
+    offsets = np.arange(0.0, float(stop_time.max()) + dt, dt)
+    tau = np.minimum(offsets[:, None], stop_time[None, :])
+    sign = np.sign(velocity)
+    q = np.clip(position + velocity * tau - 0.5 * sign * deceleration * tau * tau, lower, upper)
+    qd = velocity - sign * deceleration * tau
+    return Horizon(t + offsets, q, qd, np.tile(effort, (offsets.size, 1)), hold_after=True)

@@ -6,6 +6,7 @@ readings of it leave the driver. Frame 0 of the DH model is mounted
 expressed in DH frame 0 (base frame).
 """
 
+import math
 import os
 import tempfile
 
@@ -81,8 +82,7 @@ class ArmSimulation:
     def state(self):
         """Exact joint positions (rad) and velocities (rad/s) of the simulation."""
         states = pybullet.getJointStates(self.body, self.joint_indices, physicsClientId=self.client)
-        q = np.fromiter((s[0] for s in states), float, self.n)
-        qd = np.fromiter((s[1] for s in states), float, self.n)
+        q, qd = np.array([(s[0], s[1]) for s in states]).T
         return q, qd
 
     def step(self, torque):
@@ -91,12 +91,11 @@ class ArmSimulation:
         The caller guarantees finite, saturated torques; this is checked
         again here because a NaN inside PyBullet corrupts the whole world.
         """
-        torque = np.asarray(torque, dtype=float)
-        if not np.all(np.isfinite(torque)):
+        forces = torque.tolist()
+        if not math.isfinite(math.fsum(forces)):
             raise ValueError("non-finite joint torque refused before reaching the simulation")
         pybullet.setJointMotorControlArray(
-            self.body, self.joint_indices, pybullet.TORQUE_CONTROL, forces=torque.tolist(),
-            physicsClientId=self.client,
+            self.body, self.joint_indices, pybullet.TORQUE_CONTROL, forces=forces, physicsClientId=self.client,
         )
         pybullet.stepSimulation(physicsClientId=self.client)
 

@@ -5,6 +5,7 @@ uint32 motion_id                # increasing id, unique within a driver run (0 i
 uint8 TYPE_JOINT=0              # joint-space move to goal_position
 uint8 TYPE_CARTESIAN=1          # straight line to goal_pose + goal_elbow, IK on all 8 joints
 uint8 TYPE_CARTESIAN_J0=2       # straight line to goal_pose + goal_elbow, J0 driven to goal_j0
+uint8 TYPE_STOP=3               # cancel motion motion_id: the driver has taken over with a controlled stop
 uint8 type
 
 float64[] start_position        # measured joint positions J0..J7 at the request, rad

@@ -1,0 +1,1 @@
+"""ROS helpers shared by the Dexter nodes: environment, entry-point runner, message conversions."""

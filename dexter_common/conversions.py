@@ -1,0 +1,32 @@
+"""Conversions between ROS messages and numpy values (REP 103 units)."""
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+
+def stamp_to_ns(stamp):
+    """builtin_interfaces/Time -> integer nanoseconds."""
+    return int(stamp.sec) * 1_000_000_000 + int(stamp.nanosec)
+
+
+def ns_to_stamp(ns, msg):
+    """Fill a builtin_interfaces/Time from integer nanoseconds; returns it."""
+    msg.sec, msg.nanosec = divmod(int(ns), 1_000_000_000)
+    return msg
+
+
+def transform_to_pose_msg(T, msg):
+    """Fill a geometry_msgs/Pose (metres, quaternion) from a 4x4 transform; returns it."""
+    msg.position.x, msg.position.y, msg.position.z = (float(v) for v in T[:3, 3])
+    x, y, z, w = Rotation.from_matrix(T[:3, :3]).as_quat()
+    msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = float(x), float(y), float(z), float(w)
+    return msg
+
+
+def pose_msg_to_transform(msg):
+    """4x4 transform (metres) of a geometry_msgs/Pose."""
+    q = msg.orientation
+    T = np.eye(4)
+    T[:3, :3] = Rotation.from_quat([q.x, q.y, q.z, q.w]).as_matrix()
+    T[:3, 3] = [msg.position.x, msg.position.y, msg.position.z]
+    return T

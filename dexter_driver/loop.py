@@ -1,0 +1,92 @@
+"""Pacing of the servo loop against the wall clock.
+
+``realtime``: step k is due at ``start + k * period``. A late step runs at
+once (catching up); after a stall longer than ``max_catch_up_steps``
+periods the schedule is moved forward instead, so a stall never turns into a
+burst of hundreds of back-to-back steps. Simulated time still advances
+exactly one period per step.
+
+``fast``: steps run back to back while a motion is pending or running (the
+driver then waits on the controller in lockstep instead); while idle, the
+real-time factor is capped at ``idle_rtf`` (0 pauses the simulation until a
+motion arrives, a negative value removes the cap).
+"""
+
+import time
+
+
+class Pacer:
+    """Decides when the next step may run, and counts overruns.
+
+    Parameters
+    ----------
+    period : float
+        Control period, s.
+    fast : bool
+        Fast mode (else realtime).
+    idle_rtf : float
+        Fast mode: maximum real-time factor while idle; 0 pauses, < 0 is unlimited.
+    max_catch_up_steps : int
+        Realtime mode: largest backlog (in periods) that is caught up.
+    clock : callable
+        Monotonic wall clock, s (replaceable in tests).
+    sleep : callable
+        Sleep function, s.
+    """
+
+    def __init__(self, period, fast, idle_rtf, max_catch_up_steps, clock=time.monotonic, sleep=time.sleep):
+        self.period = float(period)
+        self.fast = bool(fast)
+        self.idle_rtf = float(idle_rtf)
+        self.max_catch_up = int(max_catch_up_steps)
+        self.clock = clock
+        self.sleep = sleep
+        self.overruns = 0
+        self.skipped = 0
+        self._anchor_wall = None
+        self._anchor_step = 0
+
+    def _reanchor(self, step, now):
+        self._anchor_wall = now
+        self._anchor_step = step
+
+    def pace(self, step, busy=False, wait=None):
+        """Block until step number ``step`` may run.
+
+        Parameters
+        ----------
+        step : int
+            Index of the step about to run.
+        busy : bool
+            A motion is pending or running (fast mode runs unpaced then).
+        wait : callable, optional
+            ``wait(timeout)`` blocking until something changes (fast-mode pause).
+        """
+        now = self.clock()
+        if self._anchor_wall is None:
+            self._reanchor(step, now)
+            return
+        if self.fast:
+            if busy or self.idle_rtf < 0:
+                self._reanchor(step, now)
+                return
+            if self.idle_rtf == 0:
+                if wait is not None:
+                    wait(0.05)
+                self._reanchor(step, self.clock())
+                return
+            rate_period = self.period / self.idle_rtf
+        else:
+            rate_period = self.period
+        due = self._anchor_wall + (step - self._anchor_step) * rate_period
+        lag = now - due
+        if lag < 0:
+            if -lag > 0.0005:
+                self.sleep(-lag)
+            return
+        if lag > rate_period:
+            self.overruns += 1
+        if lag > self.max_catch_up * rate_period:
+            backlog = int(lag / rate_period)
+            self.skipped += backlog
+            self._reanchor(step, now)

@@ -1,0 +1,154 @@
+"""Book-keeping of the one motion the driver runs at a time.
+
+Policy (documented in the README): a move request while another motion is
+pending or running is refused with "busy"; ``stop`` ends the running motion.
+A motion is *pending* from its request until the controller accepts it (or
+the planner rejects it) and *active* until a terminal status arrives.
+"""
+
+import threading
+from dataclasses import dataclass, field
+
+from rclpy.task import Future
+
+from dexter_interfaces.msg import MotionStatus
+
+TERMINAL_STATES = {
+    MotionStatus.SUCCEEDED, MotionStatus.ABORTED, MotionStatus.PREEMPTED, MotionStatus.STOPPED, MotionStatus.REJECTED,
+}
+STATE_NAMES = {
+    MotionStatus.ACCEPTED: "accepted", MotionStatus.EXECUTING: "executing", MotionStatus.SUCCEEDED: "succeeded",
+    MotionStatus.ABORTED: "aborted", MotionStatus.PREEMPTED: "preempted", MotionStatus.STOPPED: "stopped",
+    MotionStatus.REJECTED: "rejected",
+}
+
+
+@dataclass
+class MotionRecord:
+    """One motion as the driver sees it."""
+
+    motion_id: int
+    type: int
+    wait: bool
+    deadline: float
+    watchdog_trips: int = 0
+    state: int = -1
+    message: str = ""
+    progress: float = 0.0
+    accepted: Future = field(default_factory=Future)
+    finished: Future = field(default_factory=Future)
+
+
+class MotionBook:
+    """Thread-safe record of the pending or active motion."""
+
+    def __init__(self):
+        self._cv = threading.Condition()
+        self._next_id = 1
+        self._current = None
+
+    # --- loop-thread queries ----------------------------------------------
+
+    def has_pending(self):
+        """True while a request waits for the planner and controller."""
+        with self._cv:
+            return self._current is not None and self._current.state == -1
+
+    def lockstep_active(self):
+        """True while an accepted motion runs (the controller commands the driver)."""
+        with self._cv:
+            return self._current is not None and self._current.state not in (-1, *TERMINAL_STATES)
+
+    def busy(self):
+        """True while a motion is pending or running."""
+        with self._cv:
+            return self._current is not None
+
+    def active_id(self):
+        """Id of the accepted motion, or 0."""
+        with self._cv:
+            return self._current.motion_id if self._current is not None and self._current.state != -1 else 0
+
+    def wait_for_change(self, timeout):
+        """Block the calling (loop) thread until the book changes or ``timeout`` s pass."""
+        with self._cv:
+            self._cv.wait(timeout)
+
+    def wake(self):
+        """Wake every waiting thread (shutdown)."""
+        with self._cv:
+            self._cv.notify_all()
+
+    # --- executor-thread updates --------------------------------------------
+
+    def busy_reason(self):
+        """Reason to refuse a new motion, or ""."""
+        with self._cv:
+            if self._current is None:
+                return ""
+            return (f"busy: motion {self._current.motion_id} is still running; "
+                    "wait for it to end or call stop first (one motion at a time)")
+
+    def open(self, motion_type, wait, deadline, watchdog_trips=0):
+        """Start a pending motion; returns its record."""
+        with self._cv:
+            record = MotionRecord(self._next_id, motion_type, wait, deadline, watchdog_trips)
+            self._next_id += 1
+            self._current = record
+            self._cv.notify_all()
+            return record
+
+    def _close(self, record, state, message):
+        record.state = state
+        record.message = message
+        if not record.accepted.done():
+            record.accepted.set_result(False)
+        if not record.finished.done():
+            record.finished.set_result(state)
+        if self._current is record:
+            self._current = None
+        self._cv.notify_all()
+
+    def update(self, status):
+        """Apply a motion_status message; returns the record it concerned, or None."""
+        with self._cv:
+            record = self._current
+            if record is None or status.motion_id != record.motion_id:
+                return None
+            record.progress = status.progress
+            if status.state in TERMINAL_STATES:
+                self._close(record, status.state, status.message or STATE_NAMES[status.state])
+            elif record.state == -1:
+                record.state = status.state
+                record.message = status.message
+                record.accepted.set_result(True)
+                self._cv.notify_all()
+            else:
+                record.state = status.state
+            return record
+
+    def stop(self, message):
+        """End the current motion as stopped; returns its id, or None."""
+        with self._cv:
+            record = self._current
+            if record is None:
+                return None
+            self._close(record, MotionStatus.STOPPED, message)
+            return record.motion_id
+
+    def expire(self, now, watchdog_trips, response_timeout):
+        """Fail a motion whose planner/controller went silent; returns True if one was failed."""
+        with self._cv:
+            record = self._current
+            if record is None:
+                return False
+            if record.state == -1 and now > record.deadline:
+                self._close(record, MotionStatus.ABORTED,
+                            f"no answer from the planner and controller within {response_timeout:.1f} s "
+                            "(are dexter_planner and dexter_controller running?); the arm did not move")
+                return True
+            if record.state != -1 and watchdog_trips > record.watchdog_trips:
+                self._close(record, MotionStatus.ABORTED,
+                            "controller stopped sending joint_command during the motion; arm holding position")
+                return True
+            return False

@@ -1,0 +1,310 @@
+"""``dexter_driver``: the hardware node. Simulated Dexter, joint servos, Dexter services.
+
+Threads: the servo loop runs in its own thread (physics + PID every control
+period, state publication at ``state_rate_hz`` of sim time); the executor
+thread serves the services and subscriptions. They share only
+:class:`~dexter_driver.core.DriverCore` (lock-protected hand-over) and the
+motion book-keeping below, so service handling never blocks the loop.
+"""
+
+import sys
+import threading
+import time
+
+import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
+from geometry_msgs.msg import PoseStamped
+from rclpy.node import Node
+from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy
+from rclpy.task import Future
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+from std_srvs.srv import Trigger
+
+from dexter_common.conversions import ns_to_stamp, stamp_to_ns, transform_to_pose_msg
+from dexter_common.parameters import declare_all
+from dexter_common.runner import run_node
+from dexter_interfaces.msg import JointCommand, MotionRequest, MotionStatus
+from dexter_interfaces.srv import MoveArmC, MoveArmC7, MoveArmQ, ReadArmC, ReadArmQ
+from dexter_model import RobotModel
+from dexter_model.pose import pose_to_transform
+
+from .core import DriverCore
+from .loop import Pacer
+from .motion import TERMINAL_STATES, MotionBook
+from .parameters import driver_parameters
+from .urdf import build_urdf
+from .validation import check_cartesian_goal, check_joint_goal
+
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+
+
+class DriverNode(Node):
+    """ROS adapter around :class:`DriverCore`."""
+
+    def __init__(self):
+        super().__init__("dexter_driver", namespace="dexter")
+        config_name = self.declare_parameter("config", "dexter").value
+        self.model = RobotModel.from_yaml(config_name)
+        p = declare_all(self, driver_parameters(self.model.config["driver"]))
+        self.p = p
+        self.fast = p["mode"] == "fast"
+        self.core = DriverCore(self.model, control_rate_hz=p["control_rate_hz"], command_timeout=p["command_timeout"],
+                               payload=p["payload"], gravity_compensation=p["gravity_compensation"], gui=p["gui"])
+        self.declare_parameter("robot_description", build_urdf(self.model, payload=p["payload"]))
+        self.decimation = max(1, int(round(p["control_rate_hz"] / p["state_rate_hz"])))
+        # Realtime stamps look like wall time; fast-mode stamps are sim time from 0 (published on /clock).
+        self.epoch_ns = 0 if self.fast else time.time_ns()
+        self.book = MotionBook()
+
+        self.joint_state_pub = self.create_publisher(JointState, "joint_states", 10)
+        self.ee_pose_pub = self.create_publisher(PoseStamped, "ee_pose", 10)
+        self.request_pub = self.create_publisher(MotionRequest, "motion_request", RELIABLE)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
+        self.clock_pub = self.create_publisher(Clock, "/clock", 10) if self.fast else None
+        self.create_subscription(JointCommand, "joint_command", self._on_command, RELIABLE)
+        self.create_subscription(MotionStatus, "motion_status", self._on_status, RELIABLE)
+        self.create_service(ReadArmQ, "read_arm_q", self._read_arm_q)
+        self.create_service(ReadArmC, "read_arm_c", self._read_arm_c)
+        self.create_service(MoveArmQ, "move_arm_q", self._move_arm_q)
+        self.create_service(MoveArmC, "move_arm_c", self._move_arm_c)
+        self.create_service(MoveArmC7, "move_arm_c7", self._move_arm_c7)
+        self.create_service(Trigger, "stop", self._stop)
+        self.create_timer(0.02, self._check_deadlines)
+        self.create_timer(1.0, self._publish_diagnostics)
+
+        self._state_msg = JointState(name=list(self.model.joint_names))
+        self._pose_msg = PoseStamped()
+        self._pose_msg.header.frame_id = "base_link"
+        self._command_cv = threading.Condition()
+        self._last_command_ns = -1
+        self._running = True
+        self.loop_cpu_s = 0.0
+        self._last_diag = (time.monotonic(), 0, 0.0)
+        self.pacer = Pacer(self.core.period, fast=self.fast, idle_rtf=p["fast_idle_rtf"],
+                           max_catch_up_steps=p["max_catch_up_steps"])
+        self._thread = threading.Thread(target=self._loop, name="servo-loop", daemon=True)
+        self._thread.start()
+        self.get_logger().info(
+            f"Dexter driver up: mode {p['mode']}, {p['control_rate_hz']:.0f} Hz servo, "
+            f"{p['state_rate_hz']:.0f} Hz state, payload {'on' if p['payload'] else 'off'}")
+
+    # --- servo loop thread ---------------------------------------------------
+
+    def _loop(self):
+        core = self.core
+        cpu_started = time.thread_time()
+        while self._running:
+            self.pacer.pace(core.steps, busy=self.book.busy(), wait=self.book.wait_for_change)
+            measurement = core.step()
+            if (core.steps - 1) % self.decimation == 0:
+                self._publish_state(measurement)
+                # CPU time of the loop thread: physics + PID + publishing, without the waits below.
+                now = time.thread_time()
+                self.loop_cpu_s += now - cpu_started
+                if self.fast:
+                    self._lockstep(measurement)
+                cpu_started = time.thread_time()
+
+    def _lockstep(self, m):
+        """Fast mode: wait for the planner's answer, then for the command answering state ``m``."""
+        was_pending = False
+        give_up = time.monotonic() + 2.0 * self.p["response_timeout"]
+        while self._running and self.book.has_pending() and time.monotonic() < give_up:
+            was_pending = True
+            self.book.wait_for_change(0.01)
+        if not self.book.lockstep_active():
+            return
+        if was_pending:
+            # The controller accepted while the loop waited: it needs the state it starts from.
+            self._publish_state(m)
+        wanted = self.epoch_ns + m.stamp_ns
+        with self._command_cv:
+            self._command_cv.wait_for(lambda: self._last_command_ns >= wanted or not self.book.lockstep_active(),
+                                      timeout=self.p["lockstep_timeout"])
+
+    def _publish_state(self, m):
+        stamp = ns_to_stamp(self.epoch_ns + m.stamp_ns, self._state_msg.header.stamp)
+        msg = self._state_msg
+        msg.position = m.position.tolist()
+        msg.velocity = m.velocity.tolist()
+        msg.effort = m.effort.tolist()
+        self.joint_state_pub.publish(msg)
+        pose = self._pose_msg
+        pose.header.stamp = stamp
+        transform_to_pose_msg(self.model.fk(m.position), pose.pose)
+        self.ee_pose_pub.publish(pose)
+        if self.clock_pub is not None:
+            self.clock_pub.publish(Clock(clock=stamp))
+
+    # --- subscriptions ----------------------------------------------------------
+
+    def _on_command(self, msg):
+        if msg.motion_id != self.book.active_id():
+            return
+        stamp_ns = stamp_to_ns(msg.stamp) - self.epoch_ns
+        if msg.mode == JointCommand.MODE_HOLD:
+            reason = self.core.hold(np.asarray(msg.position) if len(msg.position) == self.model.n else None)
+        else:
+            reason = self.core.command(stamp_ns * 1e-9, msg.sample_times, msg.position, msg.velocity, msg.effort,
+                                       msg.motion_id)
+        if reason:
+            self.get_logger().warning(f"joint_command refused: {reason}", throttle_duration_sec=1.0)
+            self.core.hold()
+        with self._command_cv:
+            self._last_command_ns = stamp_to_ns(msg.stamp)
+            self._command_cv.notify_all()
+
+    def _on_status(self, msg):
+        record = self.book.update(msg)
+        if record is not None and msg.state in TERMINAL_STATES and msg.state != MotionStatus.SUCCEEDED:
+            if msg.state != MotionStatus.STOPPED:
+                self.core.hold()
+        with self._command_cv:
+            self._command_cv.notify_all()
+
+    # --- read services --------------------------------------------------------
+
+    def _read_arm_q(self, request, response):
+        m = self.core.measurement()
+        response.q = (self.model.to_user(m.position) + 0.0).tolist()
+        response.success = True
+        response.message = f"encoder reading at t = {m.time:.3f} s"
+        return response
+
+    def _read_arm_c(self, request, response):
+        m = self.core.measurement()
+        response.p = self.model.pose(m.position).tolist()
+        response.elbow = float(np.degrees(self.model.elbow_angle(m.position)))
+        response.success = True
+        response.message = f"forward kinematics of the encoder reading at t = {m.time:.3f} s"
+        return response
+
+    # --- move services ------------------------------------------------------------
+
+    async def _move_arm_q(self, request, response):
+        reason = check_joint_goal(self.model, request.q, request.velocity)
+        goal = MotionRequest(type=MotionRequest.TYPE_JOINT)
+        if not reason:
+            goal.goal_position = self.model.from_user(request.q).tolist()
+        return await self._move(goal, request, response, reason)
+
+    async def _move_arm_c(self, request, response):
+        reason = check_cartesian_goal(self.model, request.p, request.elbow, request.velocity)
+        goal = MotionRequest(type=MotionRequest.TYPE_CARTESIAN)
+        if not reason:
+            self._fill_cartesian(goal, request)
+        return await self._move(goal, request, response, reason)
+
+    async def _move_arm_c7(self, request, response):
+        reason = check_cartesian_goal(self.model, request.p, request.elbow, request.velocity, j0=request.j0)
+        goal = MotionRequest(type=MotionRequest.TYPE_CARTESIAN_J0)
+        if not reason:
+            self._fill_cartesian(goal, request)
+            goal.goal_j0 = float(np.radians(request.j0))
+        return await self._move(goal, request, response, reason)
+
+    @staticmethod
+    def _fill_cartesian(goal, request):
+        transform_to_pose_msg(pose_to_transform(request.p), goal.goal_pose)
+        goal.goal_elbow = float(np.radians(request.elbow))
+
+    def _missing_node(self):
+        if self.count_subscribers("motion_request") == 0:
+            return f"planner not running: nobody subscribes to {self.get_namespace()}/motion_request"
+        if self.count_subscribers("planned_trajectory") == 0:
+            return f"controller not running: nobody subscribes to {self.get_namespace()}/planned_trajectory"
+        return ""
+
+    async def _move(self, goal, request, response, reason):
+        reason = reason or self._missing_node() or self.book.busy_reason()
+        if reason:
+            return self._answer(response, False, reason)
+        m = self.core.measurement()
+        goal.velocity = float(request.velocity)
+        goal.start_position = m.position.tolist()
+        record = self.book.open(goal.type, request.wait, time.monotonic() + self.p["response_timeout"],
+                                self.core.stats.watchdog_trips)
+        goal.motion_id = record.motion_id
+        ns_to_stamp(self.epoch_ns + m.stamp_ns, goal.stamp)
+        self.request_pub.publish(goal)
+        await record.accepted
+        if not record.accepted.result():
+            return self._answer(response, False, record.message)
+        if request.wait:
+            await record.finished
+            return self._answer(response, record.state == MotionStatus.SUCCEEDED, record.message)
+        return self._answer(response, True, f"motion {record.motion_id} accepted: {record.message}")
+
+    def _answer(self, response, success, message):
+        response.success = bool(success)
+        response.message = message
+        response.q = self.model.to_user(self.core.measurement().position).tolist()
+        return response
+
+    def _stop(self, request, response):
+        self.core.stop()
+        stopped = self.book.stop("stopped by the stop service; arm holding")
+        if stopped is not None:
+            cancel = MotionRequest(type=MotionRequest.TYPE_STOP, motion_id=stopped)
+            self.request_pub.publish(cancel)
+        response.success = True
+        response.message = f"motion {stopped} stopped, holding" if stopped is not None else "no motion; holding"
+        return response
+
+    # --- timers -------------------------------------------------------------------
+
+    def _check_deadlines(self):
+        """Fail motions whose planner/controller went silent (wall-clock budget, documented)."""
+        expired = self.book.expire(time.monotonic(), self.core.stats.watchdog_trips, self.p["response_timeout"])
+        if expired:
+            self.core.hold()
+        with self._command_cv:
+            self._command_cv.notify_all()
+
+    def _publish_diagnostics(self):
+        now, steps, cpu = time.monotonic(), self.core.steps, self.loop_cpu_s
+        last_wall, last_steps, last_cpu = self._last_diag
+        self._last_diag = (now, steps, cpu)
+        elapsed = max(now - last_wall, 1e-9)
+        window = max(steps - last_steps, 1)
+        stats = self.core.stats
+        status = DiagnosticStatus(level=DiagnosticStatus.OK, name="dexter_driver: servo loop",
+                                  message=f"{self.p['mode']} mode", hardware_id="dexter-sim")
+        if stats.watchdog_trips or self.pacer.overruns:
+            status.level = DiagnosticStatus.WARN
+        values = {
+            "sim_time_s": f"{self.core.time:.3f}",
+            "control_rate_hz": f"{self.core.rate:.1f}",
+            "achieved_steps_per_wall_second": f"{(steps - last_steps) / elapsed:.1f}",
+            "real_time_factor": f"{(steps - last_steps) * self.core.period / elapsed:.3f}",
+            "loop_cpu_us_per_step": f"{1e6 * (cpu - last_cpu) / window:.1f}",
+            "overruns": str(self.pacer.overruns),
+            "skipped_periods": str(self.pacer.skipped),
+            "watchdog_trips": str(stats.watchdog_trips),
+            "refused_commands": str(stats.refused_commands),
+            "last_refusal": stats.last_refusal,
+        }
+        status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
+        array = DiagnosticArray(status=[status])
+        array.header.stamp = self.get_clock().now().to_msg()
+        self.diagnostics_pub.publish(array)
+
+    def close(self):
+        """Stop the loop thread and release the simulation."""
+        self._running = False
+        self.book.wake()
+        with self._command_cv:
+            self._command_cv.notify_all()
+        self._thread.join(timeout=2.0)
+        self.core.close()
+
+
+def main(args=None):
+    """Console entry point ``dexter_driver``."""
+    sys.setswitchinterval(0.0005)  # the 1 kHz loop shares the GIL with the executor
+    return run_node(DriverNode, args)
+
+
+if __name__ == "__main__":
+    sys.exit(main())
