@@ -212,8 +212,8 @@ class DriverCore:
             self.pid.add_integral_torque(self._last_effort)
             self._last_effort = np.zeros(self.n)
         self._horizon = None
+        # A jump from the last reference to the hold position is shaped by the PID's setpoint weighting.
         self._hold = np.array(position, dtype=float)
-        self.pid.reset_jump(self._hold)
 
     def step(self):
         """Run one control period; returns the measurement taken at its start."""

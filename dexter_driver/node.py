@@ -140,7 +140,9 @@ class DriverNode(Node):
     # --- subscriptions ----------------------------------------------------------
 
     def _on_command(self, msg):
-        if msg.motion_id != self.book.active_id():
+        # Commands of the running motion are followed; motion id 0 is a direct servo command,
+        # accepted only while no motion runs. Anything else is a stale command: ignored.
+        if msg.motion_id != self.book.active_id() or (msg.motion_id == 0 and self.book.busy()):
             return
         stamp_ns = stamp_to_ns(msg.stamp) - self.epoch_ns
         if msg.mode == JointCommand.MODE_HOLD:

@@ -124,11 +124,6 @@ class JointPid:
         """Add ``torque`` (N m) to the integral term, e.g. a feed-forward being handed over (bumpless)."""
         self.integral += np.where(self._has_ki, np.asarray(torque, dtype=float) / self._safe_ki, 0.0)
 
-    def reset_jump(self, reference):
-        """Forget unpredicted reference jumps, e.g. when switching to hold at ``reference`` (rad)."""
-        self._jump[:] = 0.0
-        self._last_reference = np.array(reference, dtype=float)
-
     def update(self, reference, reference_velocity, position, velocity, feedforward):
         """One control step.
 

@@ -1,0 +1,255 @@
+"""Driver pieces without ROS: simulation vs model, PID spec, encoders, reference, pacing, safety."""
+
+import numpy as np
+import pytest
+
+from dexter_driver.core import DriverCore
+from dexter_driver.encoder import Encoders
+from dexter_driver.loop import Pacer
+from dexter_driver.reference import Horizon, stop_ramp, validate_horizon
+from dexter_driver.sim import ArmSimulation
+from dexter_driver.urdf import build_urdf
+from dexter_model import RobotModel
+
+
+@pytest.fixture(scope="module")
+def model():
+    return RobotModel.from_yaml("dexter")
+
+
+def test_simulated_frames_equal_model_fk(model):
+    sim = ArmSimulation(model, 0.001)
+    try:
+        rng = np.random.default_rng(11)
+        for q in rng.uniform(model.limits.lower, model.limits.upper, size=(20, model.n)):
+            sim.reset(q)
+            frames = sim.frame_poses()
+            expected = model.frames(q)
+            # PyBullet reports link poses in single precision.
+            np.testing.assert_allclose(frames[:-1, :3, 3], expected[1:, :3, 3], atol=1e-6)
+            np.testing.assert_allclose(frames[:-1, :3, :3], expected[1:, :3, :3], atol=1e-6)
+            np.testing.assert_allclose(frames[-1], model.fk(q), atol=1e-6)
+    finally:
+        sim.close()
+
+
+def test_urdf_carries_the_configured_masses(model):
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(build_urdf(model))
+    masses = [float(link.find("inertial/mass").get("value")) for link in root.findall("link")]
+    assert sum(masses) == pytest.approx(40.0, abs=1e-3)
+    payload = ET.fromstring(build_urdf(model, payload=True))
+    assert sum(float(l.find("inertial/mass").get("value")) for l in payload.findall("link")) == pytest.approx(42.0, abs=1e-3)
+    joints = [j for j in root.findall("joint") if j.get("type") == "revolute"]
+    assert [j.get("name") for j in joints] == model.joint_names
+    assert float(joints[1].find("limit").get("upper")) == pytest.approx(np.radians(120.0))
+
+
+def step_response(model, joint, payload=False, seconds=1.0):
+    core = DriverCore(model, payload=payload)
+    try:
+        for _ in range(100):
+            core.step()
+        start = core.sim.state()[0][joint]
+        target = core.measurement().position.copy()
+        target[joint] += np.radians(5.0)
+        assert core.hold(target) == ""
+        trace = []
+        for _ in range(int(seconds * core.rate)):
+            core.step()
+            trace.append(core.sim.state()[0][joint])
+        return (np.array(trace) - start) / np.radians(5.0), core.period
+    finally:
+        core.close()
+
+
+@pytest.mark.parametrize("joint", range(8))
+def test_five_degree_step_meets_the_pid_spec(model, joint):
+    y, dt = step_response(model, joint)
+    outside = np.nonzero(np.abs(y - 1.0) > 0.02)[0]
+    settling = (outside[-1] + 1) * dt
+    assert settling <= 0.5, f"J{joint} settles in {settling:.3f} s"
+    assert y.max() - 1.0 <= 0.05, f"J{joint} overshoots {100 * (y.max() - 1):.1f} %"
+    assert abs(y[-1] - 1.0) * 5.0 < 0.005, "steady-state error under gravity above 0.005 deg"
+
+
+@pytest.mark.parametrize("joint", [1, 6])
+def test_step_spec_holds_with_payload(model, joint):
+    y, dt = step_response(model, joint, payload=True)
+    outside = np.nonzero(np.abs(y - 1.0) > 0.02)[0]
+    assert (outside[-1] + 1) * dt <= 0.5
+    assert y.max() - 1.0 <= 0.05
+
+
+def test_arm_holds_home_under_gravity(model):
+    core = DriverCore(model)
+    try:
+        worst = 0.0
+        for _ in range(2000):
+            m = core.step()
+            worst = max(worst, float(np.abs(np.degrees(m.position - model.home)).max()))
+        assert worst < 0.05
+    finally:
+        core.close()
+
+
+def test_encoder_quantises_positions_and_estimates_velocity():
+    enc = Encoders([1000], [10.0], period=0.001, velocity_cutoff_hz=20.0)
+    step = 2 * np.pi / 10000
+    enc.reset(np.array([0.0]))
+    q, _ = enc.sample(np.array([0.4 * step]))
+    assert q[0] == 0.0
+    q, _ = enc.sample(np.array([0.6 * step]))
+    assert q[0] == pytest.approx(step)
+    for k in range(2, 400):
+        q, v = enc.sample(np.array([k * 1.7 * step]))
+    assert v[0] == pytest.approx(1.7 * step / 0.001, rel=0.05)
+
+
+def test_encoder_rejects_bad_parameters():
+    with pytest.raises(ValueError, match="must be > 0"):
+        Encoders([0], [10.0], 0.001, 100.0)
+
+
+def test_horizon_interpolates_cubic_hermite():
+    times = np.array([0.0, 0.004])
+    p = np.array([[0.0], [0.004]])
+    v = np.array([[1.0], [1.0]])
+    h = Horizon(times, p, v, np.zeros((2, 1)))
+    q, qd, _ = h.sample(0.001)
+    assert q[0] == pytest.approx(0.001) and qd[0] == pytest.approx(1.0)
+    q, qd, _ = h.sample(1.0)
+    assert q[0] == pytest.approx(0.004) and qd[0] == 0.0
+
+
+def test_validation_refuses_out_of_limit_and_non_finite(model):
+    lower, upper, effort = model.limits.lower, model.limits.upper, model.limits.effort
+    good = model.home.copy()
+    zeros = np.zeros(model.n)
+    assert validate_horizon(np.zeros(1), good, zeros, zeros, lower, upper, effort) == ""
+    bad = good.copy()
+    bad[1] = np.radians(130.0)
+    reason = validate_horizon(np.zeros(1), bad, zeros, zeros, lower, upper, effort)
+    assert "J1 = 130.000 deg" in reason and "[-120.0, 120.0]" in reason
+    bad = good.copy()
+    bad[4] = np.nan
+    assert "non-finite" in validate_horizon(np.zeros(1), bad, zeros, zeros, lower, upper, effort)
+    assert "expected 1 samples x 8" in validate_horizon(np.zeros(1), good[:7], zeros, zeros, lower, upper, effort)
+    assert "strictly increasing" in validate_horizon(
+        np.array([0.0, 0.0]), np.tile(good, 2), np.zeros(16), np.zeros(16), lower, upper, effort)
+
+
+def test_refused_command_leaves_the_arm_holding(model):
+    core = DriverCore(model)
+    try:
+        for _ in range(10):
+            core.step()
+        before = core.measurement().position.copy()
+        target = before.copy()
+        target[2] = np.radians(200.0)
+        reason = core.command(core.time, [0.0], target, np.zeros(8), np.zeros(8))
+        assert "outside the joint limits" in reason
+        for _ in range(200):
+            core.step()
+        assert np.abs(np.degrees(core.measurement().position - before)).max() < 0.01
+        assert core.stats.refused_commands == 1
+    finally:
+        core.close()
+
+
+def test_stale_command_stream_trips_the_watchdog_and_holds(model):
+    core = DriverCore(model, command_timeout=0.02)
+    try:
+        q0 = core.measurement().position.copy()
+        times = np.arange(0.0, 0.04, 0.004)
+        ramp = np.tile(q0, (times.size, 1))
+        ramp[:, 3] += 0.5 * times  # 0.5 rad/s on J3
+        vel = np.zeros_like(ramp)
+        vel[:, 3] = 0.5
+        assert core.command(core.time, times, ramp.ravel(), vel.ravel(), np.zeros(ramp.size)) == ""
+        for _ in range(100):
+            core.step()
+        assert core.watchdog_tripped and core.stats.watchdog_trips == 1
+        held = core.measurement().position.copy()
+        for _ in range(500):
+            core.step()
+        assert np.abs(np.degrees(core.measurement().position - held)).max() < 0.05
+        assert core.measurement().position[3] < q0[3] + 0.5 * 0.1  # did not run on along the ramp
+    finally:
+        core.close()
+
+
+def test_stop_ramp_decelerates_within_limits_and_ends_at_rest(model):
+    q = model.home.copy()
+    v = np.array([0.3, -0.2, 0.1, 0.0, 0.4, -0.4, 0.5, 0.1])
+    a = model.limits.acceleration
+    h = stop_ramp(1.0, q, v, np.zeros(8), a, model.limits.lower, model.limits.upper, 0.004)
+    assert h.hold_after
+    np.testing.assert_allclose(h.velocity[-1], 0.0, atol=1e-12)
+    np.testing.assert_allclose(h.position[0], q)
+    dv = np.abs(np.diff(h.velocity, axis=0)) / 0.004
+    assert np.all(dv <= a + 1e-9)
+
+
+def test_stop_brings_a_moving_arm_to_rest_and_holds(model):
+    core = DriverCore(model)
+    try:
+        q0 = core.measurement().position.copy()
+        times = np.arange(0.0, 1.0, 0.004)
+        ramp = np.tile(q0, (times.size, 1))
+        ramp[:, 0] += 0.3 * times
+        vel = np.zeros_like(ramp)
+        vel[:, 0] = 0.3
+        core.command(core.time, times, ramp.ravel(), vel.ravel(), np.zeros(ramp.size))
+        for _ in range(300):
+            core.step()
+        core.stop()
+        for _ in range(1500):
+            core.step()
+        assert not core.tracking and not core.watchdog_tripped
+        assert abs(core.measurement().velocity[0]) < 1e-3
+    finally:
+        core.close()
+
+
+class FakeClock:
+    def __init__(self):
+        self.now = 0.0
+        self.slept = []
+
+    def __call__(self):
+        return self.now
+
+    def sleep(self, seconds):
+        self.slept.append(seconds)
+        self.now += seconds
+
+
+def test_realtime_pacer_sleeps_until_due_and_bounds_catch_up():
+    clock = FakeClock()
+    pacer = Pacer(0.001, fast=False, idle_rtf=0.0, max_catch_up_steps=10, clock=clock, sleep=clock.sleep)
+    pacer.pace(0)
+    pacer.pace(1)
+    assert clock.slept and clock.slept[-1] == pytest.approx(0.001)
+    clock.now += 0.005  # a 5 ms stall is caught up: no skip
+    pacer.pace(2)
+    assert pacer.skipped == 0 and pacer.overruns == 1
+    clock.now += 0.1  # a 100 ms stall moves the schedule instead
+    pacer.pace(3)
+    assert pacer.skipped > 0
+    slept = len(clock.slept)
+    pacer.pace(4)
+    assert len(clock.slept) == slept + 1
+
+
+def test_fast_pacer_caps_idle_real_time_factor_but_not_motions():
+    clock = FakeClock()
+    pacer = Pacer(0.001, fast=True, idle_rtf=10.0, max_catch_up_steps=10, clock=clock, sleep=clock.sleep)
+    for k in range(1000):
+        pacer.pace(k)
+    assert clock.now == pytest.approx(0.1, rel=0.02)
+    before = clock.now
+    for k in range(1000, 2000):
+        pacer.pace(k, busy=True)
+    assert clock.now == before
