@@ -82,3 +82,26 @@ driver:
     J5: {kp_nm_per_rad: 13.5,   ki_nm_per_rad_s: 135.0,   kd_nm_s_per_rad: 0.45,  setpoint_weight: 0.5, integral_limit_nm: 10.0}   # p 30, B 0.005
     J6: {kp_nm_per_rad: 16.2,   ki_nm_per_rad_s: 162.0,   kd_nm_s_per_rad: 0.54,  setpoint_weight: 0.5, integral_limit_nm: 5.0}    # p 30, B 0.006
     J7: {kp_nm_per_rad: 16.2,   ki_nm_per_rad_s: 162.0,   kd_nm_s_per_rad: 0.54,  setpoint_weight: 0.5, integral_limit_nm: 5.0}    # p 30, B 0.006
+
+# Controller (trajectory tracking). Constraints per joint, in the manner of
+# joint_trajectory_controller: goal tolerance of joint moves, largest tracking
+# error during a motion (more aborts), velocity below which the arm is settled.
+controller:
+  rate_hz: 250.0                  # one command per joint_states sample, Hz
+  horizon_samples: 10             # samples per joint_command (10 x 4 ms rides a 40 ms stall)
+  mode: pd_gravity                # pd_gravity | computed_torque | pid_only
+  cartesian_gain_1_s: 20.0        # operational-space correction gain K (0 = off), 1/s
+  goal_time_tolerance_s: 2.0      # time after the planned end to meet the goal, s
+  cartesian_goal_mm: 0.02         # Cartesian moves: goal tolerance of the measured position, mm
+  cartesian_goal_deg: 0.005       # ... of the measured orientation, deg
+  elbow_goal_deg: 0.05            # ... of the measured elbow angle, deg
+  status_period_s: 0.1            # EXECUTING reports on motion_status, s of sim time
+  constraints:
+    J0: {goal_deg: 0.002, trajectory_deg: 2.0, stopped_velocity_deg_s: 0.5}
+    J1: {goal_deg: 0.002, trajectory_deg: 2.0, stopped_velocity_deg_s: 0.5}
+    J2: {goal_deg: 0.002, trajectory_deg: 2.0, stopped_velocity_deg_s: 0.5}
+    J3: {goal_deg: 0.002, trajectory_deg: 2.0, stopped_velocity_deg_s: 0.5}
+    J4: {goal_deg: 0.002, trajectory_deg: 2.0, stopped_velocity_deg_s: 0.5}
+    J5: {goal_deg: 0.002, trajectory_deg: 2.0, stopped_velocity_deg_s: 0.5}
+    J6: {goal_deg: 0.002, trajectory_deg: 2.0, stopped_velocity_deg_s: 0.5}
+    J7: {goal_deg: 0.002, trajectory_deg: 2.0, stopped_velocity_deg_s: 0.5}

@@ -173,6 +173,11 @@ class DriverCore:
             self._pending = ("hold", position)
         return ""
 
+    def finish(self):
+        """A motion ended as planned: hold the final reference of the current horizon (or keep holding)."""
+        with self._lock:
+            self._pending = "finish"
+
     def stop(self):
         """Controlled stop: decelerate every joint at its acceleration limit, then hold."""
         with self._lock:
@@ -196,8 +201,14 @@ class DriverCore:
         if pending is None:
             return
         if isinstance(pending, Horizon):
+            if self._horizon is None:
+                # Bumpless start: the feed-forward takes over the part of the holding torque it explains.
+                self.pid.add_integral_torque(-pending.sample(self.time)[2])
             self._horizon = pending
             self.watchdog_tripped = False
+        elif pending == "finish":
+            if self._horizon is not None:
+                self._enter_hold(self._horizon.position[-1])
         elif pending == "stop":
             m = self._measurement
             self._horizon = stop_ramp(self.time, q_meas, m.velocity, self._last_effort if self._horizon is not None

@@ -14,6 +14,7 @@ import time
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped
+from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy
 from rclpy.task import Future
@@ -62,16 +63,19 @@ class DriverNode(Node):
         self.request_pub = self.create_publisher(MotionRequest, "motion_request", RELIABLE)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, "/diagnostics", 10)
         self.clock_pub = self.create_publisher(Clock, "/clock", 10) if self.fast else None
-        self.create_subscription(JointCommand, "joint_command", self._on_command, RELIABLE)
-        self.create_subscription(MotionStatus, "motion_status", self._on_status, RELIABLE)
-        self.create_service(ReadArmQ, "read_arm_q", self._read_arm_q)
-        self.create_service(ReadArmC, "read_arm_c", self._read_arm_c)
-        self.create_service(MoveArmQ, "move_arm_q", self._move_arm_q)
-        self.create_service(MoveArmC, "move_arm_c", self._move_arm_c)
-        self.create_service(MoveArmC7, "move_arm_c7", self._move_arm_c7)
-        self.create_service(Trigger, "stop", self._stop)
-        self.create_timer(0.02, self._check_deadlines)
-        self.create_timer(1.0, self._publish_diagnostics)
+        # The move services await the motion's end: every callback shares a reentrant group so that
+        # statuses and commands are still handled while a move is awaited (one executor thread).
+        group = ReentrantCallbackGroup()
+        self.create_subscription(JointCommand, "joint_command", self._on_command, RELIABLE, callback_group=group)
+        self.create_subscription(MotionStatus, "motion_status", self._on_status, RELIABLE, callback_group=group)
+        self.create_service(ReadArmQ, "read_arm_q", self._read_arm_q, callback_group=group)
+        self.create_service(ReadArmC, "read_arm_c", self._read_arm_c, callback_group=group)
+        self.create_service(MoveArmQ, "move_arm_q", self._move_arm_q, callback_group=group)
+        self.create_service(MoveArmC, "move_arm_c", self._move_arm_c, callback_group=group)
+        self.create_service(MoveArmC7, "move_arm_c7", self._move_arm_c7, callback_group=group)
+        self.create_service(Trigger, "stop", self._stop, callback_group=group)
+        self.create_timer(0.02, self._check_deadlines, callback_group=group)
+        self.create_timer(1.0, self._publish_diagnostics, callback_group=group)
 
         self._state_msg = JointState(name=list(self.model.joint_names))
         self._pose_msg = PoseStamped()
@@ -142,25 +146,26 @@ class DriverNode(Node):
     def _on_command(self, msg):
         # Commands of the running motion are followed; motion id 0 is a direct servo command,
         # accepted only while no motion runs. Anything else is a stale command: ignored.
-        if msg.motion_id != self.book.active_id() or (msg.motion_id == 0 and self.book.busy()):
-            return
-        stamp_ns = stamp_to_ns(msg.stamp) - self.epoch_ns
-        if msg.mode == JointCommand.MODE_HOLD:
-            reason = self.core.hold(np.asarray(msg.position) if len(msg.position) == self.model.n else None)
-        else:
-            reason = self.core.command(stamp_ns * 1e-9, msg.sample_times, msg.position, msg.velocity, msg.effort,
-                                       msg.motion_id)
-        if reason:
-            self.get_logger().warning(f"joint_command refused: {reason}", throttle_duration_sec=1.0)
-            self.core.hold()
+        if msg.motion_id == self.book.active_id() and not (msg.motion_id == 0 and self.book.busy()):
+            stamp_ns = stamp_to_ns(msg.stamp) - self.epoch_ns
+            if msg.mode == JointCommand.MODE_HOLD:
+                reason = self.core.hold(np.asarray(msg.position) if len(msg.position) == self.model.n else None)
+            else:
+                reason = self.core.command(stamp_ns * 1e-9, msg.sample_times, msg.position, msg.velocity,
+                                           msg.effort, msg.motion_id)
+            if reason:
+                self.get_logger().warning(f"joint_command refused: {reason}", throttle_duration_sec=1.0)
+                self.core.hold()
         with self._command_cv:
-            self._last_command_ns = stamp_to_ns(msg.stamp)
+            self._last_command_ns = max(self._last_command_ns, stamp_to_ns(msg.stamp))
             self._command_cv.notify_all()
 
     def _on_status(self, msg):
         record = self.book.update(msg)
-        if record is not None and msg.state in TERMINAL_STATES and msg.state != MotionStatus.SUCCEEDED:
-            if msg.state != MotionStatus.STOPPED:
+        if record is not None and msg.state in TERMINAL_STATES:
+            if msg.state == MotionStatus.SUCCEEDED:
+                self.core.finish()
+            elif msg.state in (MotionStatus.ABORTED, MotionStatus.PREEMPTED):
                 self.core.hold()
         with self._command_cv:
             self._command_cv.notify_all()

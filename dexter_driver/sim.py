@@ -7,13 +7,11 @@ expressed in DH frame 0 (base frame).
 """
 
 import math
-import os
-import tempfile
 
 import numpy as np
 import pybullet
 
-from .urdf import build_urdf, dh_fixed_transform
+from .urdf import build_urdf, dh_fixed_transform, load_into_pybullet
 
 GRAVITY_M_S2 = 9.81
 
@@ -47,19 +45,7 @@ class ArmSimulation:
         pybullet.setPhysicsEngineParameter(numSubSteps=0, deterministicOverlappingPairs=1, physicsClientId=self.client)
         mount = np.array([0.0, 0.0, float(model.config.get("mount_height_mm", 0.0)) / 1000.0])
         self.mount = mount
-        with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as handle:
-            handle.write(self.urdf)
-            path = handle.name
-        try:
-            self.body = pybullet.loadURDF(
-                path,
-                basePosition=mount.tolist(),
-                useFixedBase=True,
-                flags=pybullet.URDF_USE_INERTIA_FROM_FILE | pybullet.URDF_MAINTAIN_LINK_ORDER,
-                physicsClientId=self.client,
-            )
-        finally:
-            os.unlink(path)
+        self.body = load_into_pybullet(pybullet, self.client, self.urdf, mount)
         self.joint_indices = list(range(self.n))
         self.ee_index = self.n
         for j in range(pybullet.getNumJoints(self.body, physicsClientId=self.client)):

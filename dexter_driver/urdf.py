@@ -8,6 +8,8 @@ frame ``i`` is fixed on that link at ``Tz(d_i) Tx(a_i) Rx(alpha_i)``; the
 end-effector link ``ee_link`` is DH frame ``n`` times the configured tool.
 """
 
+import os
+import tempfile
 import warnings
 
 import numpy as np
@@ -148,3 +150,25 @@ def build_urdf(model, payload=False):
     )
     parts.append("</robot>")
     return "\n".join(parts)
+
+
+def load_into_pybullet(pybullet, client, urdf, base_position):
+    """Load URDF text into a PyBullet world as a fixed-base body; returns the body id.
+
+    The inertias are taken from the URDF (PyBullet would otherwise derive them
+    from the collision shapes) and the link order is kept, so that link ``j``
+    is moved by joint ``j``.
+    """
+    with tempfile.NamedTemporaryFile("w", suffix=".urdf", delete=False) as handle:
+        handle.write(urdf)
+        path = handle.name
+    try:
+        return pybullet.loadURDF(
+            path,
+            basePosition=list(base_position),
+            useFixedBase=True,
+            flags=pybullet.URDF_USE_INERTIA_FROM_FILE | pybullet.URDF_MAINTAIN_LINK_ORDER,
+            physicsClientId=client,
+        )
+    finally:
+        os.unlink(path)

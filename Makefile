@@ -1,0 +1,111 @@
+# Dexter driver suite: set-up, tests, run, benchmarks — without a ROS install.
+#
+# ROS 2 Jazzy comes from its PyPI wheels into .venv, which is then also the ROS prefix the
+# interfaces package (dexter_interfaces) is built and installed into. Each step leaves a stamp
+# file in .venv/ so that a second `make` is a quick no-op; deleting .venv redoes everything.
+#
+#   make setup   .venv + requirements + dexter_interfaces + `pip install -e .`
+#   make test    setup, then the test suite
+#   make run     setup, then the suite (driver, planner, controller) until Ctrl-C
+#                (RUN_ARGS='--ros-args -p mode:=fast' is passed to every node)
+#   make bench   setup + requirements-bench.txt, then every bench/bench_*.py
+#   make clean   build tree, egg-info, caches, build stamps (keeps .venv's pip packages)
+#   make distclean  clean + .venv
+#
+# With a real ROS 2 Jazzy install use colcon instead (see README).
+
+PYTHON ?= python3.11
+VENV   ?= .venv
+JOBS   ?= 2
+
+VPY      := $(VENV)/bin/python
+VPIP     := $(VPY) -m pip
+ABS_VENV := $(abspath $(VENV))
+BUILD    := build
+IFACE_BUILD := $(BUILD)/dexter_interfaces
+STAMPS   := $(VENV)/.stamps
+
+# DDS traffic stays on loopback unless the user says otherwise (DESIGN: Networking).
+ROS_AUTOMATIC_DISCOVERY_RANGE ?= LOCALHOST
+export ROS_AUTOMATIC_DISCOVERY_RANGE
+
+# Source files whose change triggers a rebuild (directories too, so deletions count).
+IFACE_SRCS := $(shell find dexter_interfaces -not -path '*/__pycache__*' 2>/dev/null)
+PKG_SRCS   := $(wildcard setup.py setup.cfg pyproject.toml package.xml resource/dexter)
+
+.DEFAULT_GOAL := setup
+.PHONY: setup venv requirements interfaces install test run bench clean distclean help
+
+help:
+	@sed -n 's/^#   \(make .*\)/\1/p' $(firstword $(MAKEFILE_LIST))
+
+setup: $(STAMPS)/interfaces.stamp $(STAMPS)/install.stamp
+
+venv: $(VPY)
+requirements: $(STAMPS)/requirements.stamp
+interfaces: $(STAMPS)/interfaces.stamp
+install: $(STAMPS)/install.stamp
+
+$(VPY):
+	@command -v $(PYTHON) >/dev/null || { \
+	  echo "error: $(PYTHON) not found; install CPython 3.10-3.13 or run make PYTHON=python3.X" >&2; \
+	  exit 1; }
+	$(PYTHON) -m venv $(VENV)
+	$(VPIP) install --upgrade pip
+
+$(STAMPS)/requirements.stamp: requirements.txt | $(VPY)
+	$(VPIP) install -r requirements.txt "setuptools>=64" wheel
+	@mkdir -p $(STAMPS) && touch $@
+
+# Plain CMake against the venv as ROS prefix. A sourced ROS environment must not leak in.
+# A build tree configured for another checkout or venv is thrown away first.
+$(STAMPS)/interfaces.stamp: $(STAMPS)/requirements.stamp $(IFACE_SRCS)
+	@c=$(IFACE_BUILD)/CMakeCache.txt; if [ -f $$c ] && ! { \
+	    grep -qxF 'CMAKE_INSTALL_PREFIX:PATH=$(ABS_VENV)' $$c && \
+	    grep -qxF 'CMAKE_HOME_DIRECTORY:INTERNAL=$(CURDIR)/dexter_interfaces' $$c; }; then \
+	  echo "removing stale $(IFACE_BUILD)"; rm -rf $(IFACE_BUILD); fi
+	env -u AMENT_PREFIX_PATH -u CMAKE_PREFIX_PATH -u COLCON_PREFIX_PATH \
+	  cmake -S dexter_interfaces -B $(IFACE_BUILD) \
+	    -DCMAKE_PREFIX_PATH=$(ABS_VENV) -DCMAKE_INSTALL_PREFIX=$(ABS_VENV) \
+	    -DPython3_EXECUTABLE=$(ABS_VENV)/bin/python -DCMAKE_BUILD_TYPE=Release \
+	    -DBUILD_TESTING=OFF
+	env -u AMENT_PREFIX_PATH -u CMAKE_PREFIX_PATH cmake --build $(IFACE_BUILD) -j$(JOBS)
+	cmake --install $(IFACE_BUILD) > $(IFACE_BUILD)/install.log
+	cd / && $(ABS_VENV)/bin/python -c "import dexter_interfaces.msg, dexter_interfaces.srv"
+	@mkdir -p $(STAMPS) && touch $@
+
+# The package does not depend on the interfaces' build, only runs after it (no parallel
+# writes into .venv).
+$(STAMPS)/install.stamp: $(STAMPS)/requirements.stamp $(PKG_SRCS) | $(STAMPS)/interfaces.stamp
+	@[ -f setup.py ] || [ -f pyproject.toml ] || { \
+	  echo "error: no setup.py or pyproject.toml at the repository root" >&2; exit 1; }
+	$(VPIP) install --no-build-isolation -e .
+	@mkdir -p $(STAMPS) && touch $@
+
+$(STAMPS)/bench-requirements.stamp: requirements-bench.txt $(STAMPS)/requirements.stamp
+	$(VPIP) install -r requirements-bench.txt
+	@mkdir -p $(STAMPS) && touch $@
+
+test: setup
+	$(VPY) -m pytest -q test
+
+run: setup
+	VENV=$(ABS_VENV) scripts/run_suite.sh $(RUN_ARGS)
+
+bench: setup $(STAMPS)/bench-requirements.stamp
+	@set -u; failed=""; found=0; \
+	for f in bench/bench_*.py; do \
+	  [ -f "$$f" ] || continue; found=1; \
+	  echo "=== $$f"; \
+	  $(VPY) "$$f" || failed="$$failed $$f"; \
+	done; \
+	[ $$found = 1 ] || echo "no bench/bench_*.py found"; \
+	if [ -n "$$failed" ]; then echo "failed:$$failed" >&2; exit 1; fi
+
+clean:
+	rm -rf $(BUILD) *.egg-info .pytest_cache
+	rm -f $(STAMPS)/interfaces.stamp $(STAMPS)/install.stamp
+	find . -path ./$(VENV) -prune -o -name __pycache__ -type d -prune -exec rm -rf {} +
+
+distclean: clean
+	rm -rf $(VENV)

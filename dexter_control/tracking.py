@@ -1,0 +1,239 @@
+"""Trajectory tracking without ROS: reference horizon, feed-forward, completion (JTC-style constraints).
+
+The tracker runs once per joint-state sample. Its time base is the stamp of
+those samples (simulated time), so nothing here depends on the wall clock.
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dexter_planner.trajectory import SampledTrajectory
+
+from .laws import OperationalSpaceCorrection, feedforward, task_error
+
+ACCEPTED, EXECUTING, SUCCEEDED, ABORTED, PREEMPTED, STOPPED = range(6)
+
+
+@dataclass(frozen=True)
+class Tolerances:
+    """Completion and abort criteria (SI units).
+
+    Attributes
+    ----------
+    goal : numpy.ndarray
+        Per-joint goal tolerance of joint moves, rad.
+    path : numpy.ndarray
+        Per-joint largest tracking error during the motion, rad; more aborts.
+    stopped_velocity : numpy.ndarray
+        Per-joint velocity below which the arm counts as settled, rad/s.
+    goal_time : float
+        Time allowed after the planned end to meet the goal tolerance, s.
+    position, orientation, elbow : float
+        Cartesian moves: goal tolerances of the measured pose (m, rad) and elbow angle (rad).
+    """
+
+    goal: np.ndarray
+    path: np.ndarray
+    stopped_velocity: np.ndarray
+    goal_time: float
+    position: float
+    orientation: float
+    elbow: float
+
+    @classmethod
+    def from_config(cls, controller, joint_names):
+        """Tolerances from the ``controller`` section of the configuration."""
+        constraints = controller["constraints"]
+
+        def column(key):
+            return np.radians([float(constraints[name][key]) for name in joint_names])
+
+        return cls(goal=column("goal_deg"), path=column("trajectory_deg"),
+                   stopped_velocity=column("stopped_velocity_deg_s"),
+                   goal_time=float(controller["goal_time_tolerance_s"]),
+                   position=float(controller["cartesian_goal_mm"]) / 1000.0,
+                   orientation=math.radians(float(controller["cartesian_goal_deg"])),
+                   elbow=math.radians(float(controller["elbow_goal_deg"])))
+
+
+@dataclass
+class Command:
+    """What the controller sends the driver for one state sample.
+
+    ``hold`` set: hold ``hold_position`` (rad) or, when it is None, the measured position.
+    Otherwise follow the horizon (offsets s, and (N, n) arrays rad, rad/s, N m).
+    """
+
+    sample_times: np.ndarray = None
+    position: np.ndarray = None
+    velocity: np.ndarray = None
+    effort: np.ndarray = None
+    hold: bool = False
+    hold_position: np.ndarray = None
+
+
+@dataclass
+class Status:
+    """Progress report of the current motion."""
+
+    motion_id: int
+    state: int
+    progress: float
+    time_remaining: float
+    tracking_error: np.ndarray
+    max_tracking_error: float
+    message: str = ""
+
+
+@dataclass
+class _Motion:
+    motion_id: int
+    cartesian: bool
+    free: np.ndarray
+    trajectory: SampledTrajectory
+    start_time: float = None
+    max_error: float = 0.0
+    last_status: float = -math.inf
+    errors: np.ndarray = field(default_factory=lambda: np.zeros(0))
+
+
+class Tracker:
+    """Follows one planned trajectory at a time.
+
+    Parameters
+    ----------
+    model : dexter_model.RobotModel
+        Robot.
+    dynamics : dexter_control.dynamics.DynamicsModel
+        The controller's dynamics model (feed-forward).
+    mode : str
+        ``pd_gravity``, ``computed_torque`` or ``pid_only``.
+    period : float
+        Controller period, s (spacing of the horizon samples).
+    horizon : int
+        Samples per command (covers ``horizon * period`` s of stalls).
+    tolerances : Tolerances
+        Completion and abort criteria.
+    cartesian_gain : float
+        Gain of the operational-space correction, 1/s (0 disables it).
+    status_period : float
+        Spacing of EXECUTING reports, s of sim time.
+    """
+
+    def __init__(self, model, dynamics, mode, period, horizon, tolerances, cartesian_gain, status_period=0.1):
+        self.model = model
+        self.dynamics = dynamics
+        self.mode = mode
+        self.period = float(period)
+        self.offsets = self.period * np.arange(int(horizon))
+        self.tolerances = tolerances
+        self.correction = OperationalSpaceCorrection(model, cartesian_gain) if cartesian_gain > 0 else None
+        self.status_period = float(status_period)
+        self.motion = None
+        self._now = None
+
+    @property
+    def active(self):
+        """True while a motion is being tracked."""
+        return self.motion is not None
+
+    def start(self, motion_id, cartesian, times, positions, velocities, accelerations, j0_fixed=False):
+        """Take a new trajectory; returns the status of a motion it preempts (or None) and the ACCEPTED status."""
+        preempted = None
+        if self.motion is not None:
+            preempted = self._status(PREEMPTED, self.motion.errors, f"preempted by motion {motion_id}")
+        if len(times) == 1:
+            times = np.array([0.0, 1e-3])
+            positions = np.repeat(positions, 2, axis=0)
+            velocities = np.zeros_like(positions)
+            accelerations = np.zeros_like(positions)
+        trajectory = SampledTrajectory(times, positions, velocities, accelerations)
+        free = np.arange(1 if j0_fixed else 0, self.model.n)
+        self.motion = _Motion(motion_id, cartesian, free, trajectory, errors=np.zeros(self.model.n))
+        return preempted, self._status(ACCEPTED, self.motion.errors, f"trajectory of {trajectory.duration:.3f} s")
+
+    def stop(self, motion_id):
+        """End the motion (the driver has taken over with its own controlled stop); returns a status or None."""
+        if self.motion is None or self.motion.motion_id != motion_id:
+            return None
+        status = self._status(STOPPED, self.motion.errors, "stopped")
+        self.motion = None
+        return status
+
+    def _status(self, state, errors, message):
+        m = self.motion
+        duration = m.trajectory.duration
+        elapsed = 0.0 if m.start_time is None or self._now is None else self._now - m.start_time
+        progress = 1.0 if state == SUCCEEDED else min(max(elapsed / duration, 0.0), 1.0) if duration > 0 else 1.0
+        return Status(m.motion_id, state, progress, max(duration - elapsed, 0.0), errors.copy(), m.max_error, message)
+
+    def update(self, t, q, qd):
+        """One controller step at the state sample ``(t, q, qd)``.
+
+        Returns
+        -------
+        tuple
+            ``(Command or None, Status or None)``.
+        """
+        m = self.motion
+        if m is None:
+            return None, None
+        self._now = t
+        if m.start_time is None:
+            m.start_time = t
+        tau = t - m.start_time
+        ts = tau + self.offsets
+        Q, QD, QDD = m.trajectory.sample_many(ts)
+        reference = Q[0].copy()
+        if m.cartesian and self.correction is not None:
+            QD = QD + self.correction.rate(reference, q, m.free)
+        errors = reference - q
+        m.errors = errors
+        m.max_error = max(m.max_error, float(np.abs(errors).max()))
+        over = np.abs(errors) > self.tolerances.path
+        if np.any(over):
+            j = int(np.argmax(over))
+            status = self._status(ABORTED, errors, f"path tolerance violated: J{j} tracking error "
+                                  f"{math.degrees(errors[j]):.3f} deg > {math.degrees(self.tolerances.path[j]):.3f} deg;"
+                                  " arm holding")
+            self.motion = None
+            return Command(hold=True), status
+        if tau >= m.trajectory.duration:
+            done, detail = self._goal_reached(m, Q[0], q, qd)
+            if done:
+                status = self._status(SUCCEEDED, errors, f"goal reached: {detail}")
+                self.motion = None
+                return Command(hold=True, hold_position=Q[0].copy()), status
+            if tau > m.trajectory.duration + self.tolerances.goal_time:
+                status = self._status(ABORTED, errors, f"goal not reached {self.tolerances.goal_time:.1f} s after the "
+                                      f"planned end: {detail}; arm holding")
+                self.motion = None
+                return Command(hold=True), status
+        effort = feedforward(self.mode, self.dynamics, Q, QD, QDD)
+        command = Command(self.offsets.copy(), Q, QD, effort)
+        status = None
+        if t - m.last_status >= self.status_period - 1e-9:
+            m.last_status = t
+            status = self._status(EXECUTING, errors, "executing")
+        return command, status
+
+    def _goal_reached(self, m, q_goal, q, qd):
+        tol = self.tolerances
+        moving = np.abs(qd) > tol.stopped_velocity
+        if m.cartesian:
+            e = task_error(self.model, q_goal, q)
+            position, orientation, elbow = np.linalg.norm(e[:3]), np.linalg.norm(e[3:6]), abs(e[6])
+            detail = (f"pose error {1000 * position:.4f} mm, {math.degrees(orientation):.4f} deg, "
+                      f"elbow {math.degrees(elbow):.4f} deg")
+            inside = position <= tol.position and orientation <= tol.orientation and elbow <= tol.elbow
+        else:
+            error = np.abs(q_goal - q)
+            j = int(np.argmax(error))
+            detail = f"largest joint error {math.degrees(error[j]):.5f} deg on J{j}"
+            inside = bool(np.all(error <= tol.goal))
+        if np.any(moving):
+            j = int(np.argmax(np.abs(qd) - tol.stopped_velocity))
+            detail += f"; J{j} still moving at {math.degrees(qd[j]):.3f} deg/s"
+        return inside and not np.any(moving), detail

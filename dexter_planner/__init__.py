@@ -1,0 +1,1 @@
+"""dexter_planner package."""

@@ -1,0 +1,262 @@
+"""Motion planning without ROS: joint moves and Cartesian straight lines with IK along the path.
+
+Every planner returns a :class:`Plan` with ``success`` and a human-readable
+``reason``; a plan that is returned successful has been checked: joint limits,
+speed and acceleration limits (after kinematic time scaling), continuity of
+the IK solutions along the path, and the final pose.
+"""
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from dexter_model.pose import rotation_error
+
+from .cartesian import CartesianLine
+from .trajectory import QUINTIC_PEAK_VELOCITY, Quintic, Trapezoidal, scaled_limits, time_scale_factor
+
+PROFILES = ("trapezoidal", "quintic")
+
+
+@dataclass
+class PlannerSettings:
+    """Planner limits and checks (units in the names).
+
+    Attributes
+    ----------
+    sample_period_s : float
+        Spacing of the published trajectory samples and of the IK along a
+        Cartesian path (seed: 100 Hz, then interpolated by the controller).
+    default_profile : str
+        Joint time law when the request does not name one.
+    max_cartesian_speed_m_s, max_angular_speed_rad_s : float
+        End-effector limits at velocity ratio 1 (also applied to the elbow angle).
+    max_joint_step_rad : float
+        Largest change of any joint between two IK samples of a Cartesian
+        path; more means the IK jumped branches and the plan is refused.
+    final_position_tolerance_mm, final_orientation_tolerance_deg, final_elbow_tolerance_deg : float
+        Largest accepted error of the planned final configuration.
+    """
+
+    sample_period_s: float = 0.01
+    default_profile: str = "trapezoidal"
+    max_cartesian_speed_m_s: float = 0.2
+    max_angular_speed_rad_s: float = math.radians(45.0)
+    max_joint_step_rad: float = math.radians(3.0)
+    final_position_tolerance_mm: float = 0.01
+    final_orientation_tolerance_deg: float = 0.001
+    final_elbow_tolerance_deg: float = 0.01
+
+
+@dataclass
+class Plan:
+    """A sampled joint trajectory, or the reason there is none.
+
+    Attributes
+    ----------
+    success : bool
+        A trajectory was produced and passed every check.
+    reason : str
+        Why planning failed ("" on success).
+    times : numpy.ndarray
+        Sample times from the start, s, shape (k,).
+    positions, velocities, accelerations : numpy.ndarray
+        Shape (k, n): rad, rad/s, rad/s^2.
+    summary : str
+        One line describing the plan (profile, duration, scaling).
+    time_scale : float
+        Kinematic time-scaling factor applied (1 = none).
+    """
+
+    success: bool
+    reason: str = ""
+    times: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    positions: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    velocities: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    accelerations: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
+    summary: str = ""
+    time_scale: float = 1.0
+
+    @property
+    def duration(self):
+        """Duration of the plan, s."""
+        return float(self.times[-1]) if self.times.size else 0.0
+
+
+def _failure(reason):
+    return Plan(success=False, reason=reason)
+
+
+def _sample_times(duration, period):
+    """Sample times 0, period, ... with the last one exactly at ``duration``."""
+    if duration <= 0.0:
+        return np.array([0.0])
+    count = int(math.ceil(duration / period - 1e-9))
+    times = np.linspace(0.0, duration, count + 1)
+    return times
+
+
+def _check_limits(model, positions, velocities, accelerations, vmax, amax):
+    violations = model.limit_violations(positions.min(axis=0)) + model.limit_violations(positions.max(axis=0))
+    if violations:
+        return "trajectory leaves the joint limits: " + "; ".join(violations)
+    tol = 1.0 + 1e-6
+    for name, values, limit, unit in (("speed", velocities, vmax, "deg/s"), ("acceleration", accelerations, amax,
+                                                                                "deg/s^2")):
+        peak = np.abs(values).max(axis=0)
+        over = np.nonzero(peak > limit * tol)[0]
+        if over.size:
+            j = over[0]
+            return (f"J{j} {name} {math.degrees(peak[j]):.2f} {unit} above its limit "
+                    f"{math.degrees(limit[j]):.2f} {unit}")
+    return ""
+
+
+def plan_joint_move(model, q_start, q_goal, velocity_ratio, profile="", settings=None):
+    """Joint-space move with a synchronised profile.
+
+    Parameters
+    ----------
+    model : dexter_model.RobotModel
+        Robot (limits).
+    q_start, q_goal : array_like
+        Start and goal joint positions, rad.
+    velocity_ratio : float
+        Ratio of the maximum joint speeds, (0, 1]; accelerations scale with its square.
+    profile : str
+        "trapezoidal", "quintic" or "" for the settings' default.
+    settings : PlannerSettings, optional
+
+    Returns
+    -------
+    Plan
+    """
+    settings = settings or PlannerSettings()
+    profile = profile or settings.default_profile
+    if profile not in PROFILES:
+        return _failure(f"unknown profile '{profile}' (one of {', '.join(PROFILES)})")
+    q_start, q_goal = np.asarray(q_start, dtype=float), np.asarray(q_goal, dtype=float)
+    violations = model.limit_violations(q_goal)
+    if violations:
+        return _failure("goal outside joint limits: " + "; ".join(violations))
+    try:
+        vmax, amax = scaled_limits(model.limits.velocity, model.limits.acceleration, velocity_ratio)
+        law = (Trapezoidal if profile == "trapezoidal" else Quintic)(q_start, q_goal, vmax, amax)
+    except ValueError as error:
+        return _failure(str(error))
+    times = _sample_times(law.duration, settings.sample_period_s)
+    Q, QD, QDD = law.sample_many(times)
+    Q[-1], QD[-1] = q_goal, 0.0
+    reason = _check_limits(model, Q, QD, QDD, vmax, amax)
+    if reason:
+        return _failure(reason)
+    return Plan(True, "", times, Q, QD, QDD, summary=f"{profile} joint move of {law.duration:.3f} s")
+
+
+def _wrap(angle):
+    return (angle + math.pi) % (2.0 * math.pi) - math.pi
+
+
+def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, j0_goal=None, settings=None):
+    """Straight line of the end effector (axis-angle orientation, quintic law), IK at every sample.
+
+    Parameters
+    ----------
+    model : dexter_model.RobotModel
+        Robot.
+    ik : dexter_planner.ik.IKSolver
+        Solver used along the path (warm-started sample to sample).
+    q_start : array_like
+        Measured joint positions at the start, rad.
+    T_goal : array_like
+        4x4 goal of the end effector, m.
+    elbow_goal : float
+        Goal elbow angle, rad (interpolated from the start value with the same law).
+    velocity_ratio : float
+        Ratio of the maximum Cartesian speed, (0, 1].
+    j0_goal : float, optional
+        ``move_arm_c7``: final J0, rad; J0 follows the path's time law and the
+        IK runs on J1..J7. ``None``: IK on all joints (``move_arm_c``).
+    settings : PlannerSettings, optional
+
+    Returns
+    -------
+    Plan
+    """
+    settings = settings or PlannerSettings()
+    if not 0.0 < velocity_ratio <= 1.0:
+        return _failure(f"velocity {velocity_ratio} outside (0, 1]")
+    q_start = np.asarray(q_start, dtype=float)
+    T_goal = np.asarray(T_goal, dtype=float)
+    goal = ik.solve(T_goal, elbow=elbow_goal, q0=q_start, j0=j0_goal)
+    if not goal.success:
+        return _failure(f"goal pose cannot be reached: {goal.reason}")
+    T_start = model.fk(q_start)
+    elbow_start = model.elbow_angle(q_start)
+    elbow_delta = _wrap(elbow_goal - elbow_start)
+    j0_delta = 0.0 if j0_goal is None else j0_goal - q_start[0]
+    vlin = settings.max_cartesian_speed_m_s * velocity_ratio
+    vang = settings.max_angular_speed_rad_s * velocity_ratio
+    vj0 = model.limits.velocity[0] * velocity_ratio
+    line = CartesianLine(T_start[:3, 3], T_start[:3, :3], T_goal[:3, 3], T_goal[:3, :3], vlin, vang)
+    duration = max(line.min_duration, QUINTIC_PEAK_VELOCITY * abs(elbow_delta) / vang,
+                   QUINTIC_PEAK_VELOCITY * abs(j0_delta) / vj0)
+    if duration == 0.0:
+        times = np.array([0.0])
+        Q = q_start[None, :].copy()
+        return Plan(True, "", times, Q, np.zeros_like(Q), np.zeros_like(Q), summary="already at the goal")
+    line = CartesianLine(T_start[:3, 3], T_start[:3, :3], T_goal[:3, 3], T_goal[:3, :3], vlin, vang,
+                         duration=duration)
+    times = _sample_times(duration, settings.sample_period_s)
+    Q = np.empty((times.size, model.n))
+    q = q_start.copy()
+    for k, t in enumerate(times):
+        sample = line.sample(t)
+        T = np.eye(4)
+        T[:3, :3], T[:3, 3] = sample.R, sample.p
+        elbow = elbow_start + sample.s * elbow_delta
+        j0 = None if j0_goal is None else q_start[0] + sample.s * j0_delta
+        if k == times.size - 1:
+            T, elbow = T_goal, elbow_goal
+            j0 = j0_goal
+        solution = ik.solve(T, elbow=elbow, q0=q, j0=j0, restarts=0)
+        if not solution.success:
+            along = 1000.0 * sample.s * line.length
+            return _failure(f"IK fails {along:.1f} mm along the line (s = {sample.s:.3f}): {solution.reason}")
+        step = np.abs(solution.q - q).max()
+        if k > 0 and step > settings.max_joint_step_rad:
+            j = int(np.argmax(np.abs(solution.q - q)))
+            return _failure(
+                f"IK solution jumps {math.degrees(step):.2f} deg on J{j} between samples at s = {sample.s:.3f} "
+                f"(limit {math.degrees(settings.max_joint_step_rad):.1f} deg): the line passes a singularity "
+                "or a joint limit")
+        q = solution.q
+        Q[k] = q
+    if j0_goal is not None:
+        Q[:, 0] = q_start[0] + np.array([line.sample(t).s for t in times]) * j0_delta
+        Q[-1, 0] = j0_goal
+    QD = np.gradient(Q, times, axis=0, edge_order=2)
+    QDD = np.gradient(QD, times, axis=0, edge_order=2)
+    QD[0] = QD[-1] = 0.0
+    QDD[0] = QDD[-1] = 0.0
+    vmax, amax = scaled_limits(model.limits.velocity, model.limits.acceleration, velocity_ratio)
+    scale = time_scale_factor(QD, QDD, vmax, amax)
+    if scale > 1.0:
+        # Seed 004 kinematic scaling: the same path, slower, so that no joint exceeds its limits.
+        times, QD, QDD = times * scale, QD / scale, QDD / (scale * scale)
+    reason = _check_limits(model, Q, QD, QDD, vmax, amax)
+    if reason:
+        return _failure(reason)
+    T_end = model.fk(Q[-1])
+    position_error = 1000.0 * np.linalg.norm(T_end[:3, 3] - T_goal[:3, 3])
+    orientation_error = math.degrees(np.linalg.norm(rotation_error(T_goal[:3, :3], T_end[:3, :3])))
+    elbow_error = math.degrees(abs(_wrap(model.elbow_angle(Q[-1]) - elbow_goal)))
+    if (position_error > settings.final_position_tolerance_mm
+            or orientation_error > settings.final_orientation_tolerance_deg
+            or elbow_error > settings.final_elbow_tolerance_deg):
+        return _failure(f"final configuration misses the goal by {position_error:.4f} mm, "
+                        f"{orientation_error:.4f} deg, elbow {elbow_error:.4f} deg")
+    summary = (f"Cartesian line of {1000.0 * line.length:.1f} mm, {math.degrees(line.angle):.1f} deg in "
+               f"{times[-1]:.3f} s" + (f" (time scaled x{scale:.2f} for the joint limits)" if scale > 1.0 else ""))
+    return Plan(True, "", times, Q, QD, QDD, summary=summary, time_scale=scale)
