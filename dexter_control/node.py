@@ -65,8 +65,15 @@ class ControllerNode(Node):
         QD = np.array([pt.velocities for pt in points])
         QDD = np.array([pt.accelerations for pt in points])
         cartesian = msg.type in (MotionRequest.TYPE_CARTESIAN, MotionRequest.TYPE_CARTESIAN_J0)
-        preempted, accepted = self.tracker.start(msg.motion_id, cartesian, times, Q, QD, QDD,
-                                                 j0_fixed=msg.type == MotionRequest.TYPE_CARTESIAN_J0)
+        try:
+            preempted, accepted = self.tracker.start(msg.motion_id, cartesian, times, Q, QD, QDD,
+                                                     j0_fixed=msg.type == MotionRequest.TYPE_CARTESIAN_J0)
+        except ValueError as error:
+            rejected = MotionStatus(motion_id=msg.motion_id, state=MotionStatus.REJECTED,
+                                    message=f"controller refused the trajectory: {error}")
+            rejected.stamp = msg.stamp
+            self.status_pub.publish(rejected)
+            return
         for status in (preempted, accepted):
             if status is not None:
                 self._publish_status(status, msg.stamp)

@@ -50,29 +50,27 @@ class Pacer:
         self._anchor_wall = now
         self._anchor_step = step
 
-    def pace(self, step, busy=False, wait=None):
+    def pace(self, step, busy=lambda: False, wait=None):
         """Block until step number ``step`` may run.
 
         Parameters
         ----------
         step : int
             Index of the step about to run.
-        busy : bool
-            A motion is pending or running (fast mode runs unpaced then).
+        busy : callable
+            True while a motion is pending or running (fast mode runs unpaced
+            then); it must also turn true to end a pause (e.g. at shutdown).
         wait : callable, optional
             ``wait(timeout)`` blocking until something changes (fast-mode pause).
         """
         now = self.clock()
         if self._anchor_wall is None:
             self._reanchor(step, now)
-            return
         if self.fast:
-            if busy or self.idle_rtf < 0:
-                self._reanchor(step, now)
-                return
-            if self.idle_rtf == 0:
-                if wait is not None:
+            if self.idle_rtf == 0 and wait is not None:
+                while not busy():
                     wait(0.05)
+            if busy() or self.idle_rtf <= 0:
                 self._reanchor(step, self.clock())
                 return
             rate_period = self.period / self.idle_rtf
@@ -87,6 +85,5 @@ class Pacer:
         if lag > rate_period:
             self.overruns += 1
         if lag > self.max_catch_up * rate_period:
-            backlog = int(lag / rate_period)
-            self.skipped += backlog
+            self.skipped += int(lag / rate_period)
             self._reanchor(step, now)

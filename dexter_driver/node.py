@@ -96,10 +96,17 @@ class DriverNode(Node):
     # --- servo loop thread ---------------------------------------------------
 
     def _loop(self):
+        try:
+            self._run_loop()
+        except Exception:  # noqa: BLE001 - a publish racing the shutdown is expected; anything else is not
+            if self.context.ok():
+                raise
+
+    def _run_loop(self):
         core = self.core
         cpu_started = time.thread_time()
         while self._running:
-            self.pacer.pace(core.steps, busy=self.book.busy(), wait=self.book.wait_for_change)
+            self.pacer.pace(core.steps, busy=self._busy_or_closing, wait=self.book.wait_for_change)
             measurement = core.step()
             if (core.steps - 1) % self.decimation == 0:
                 self._publish_state(measurement)
@@ -109,6 +116,9 @@ class DriverNode(Node):
                 if self.fast:
                     self._lockstep(measurement)
                 cpu_started = time.thread_time()
+
+    def _busy_or_closing(self):
+        return self.book.busy() or not self._running
 
     def _lockstep(self, m):
         """Fast mode: wait for the planner's answer, then for the command answering state ``m``."""
@@ -128,6 +138,9 @@ class DriverNode(Node):
                                       timeout=self.p["lockstep_timeout"])
 
     def _publish_state(self, m):
+        if not self.context.ok():
+            self._running = False  # shutting down: the publishers are gone
+            return
         stamp = ns_to_stamp(self.epoch_ns + m.stamp_ns, self._state_msg.header.stamp)
         msg = self._state_msg
         msg.position = m.position.tolist()

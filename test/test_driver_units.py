@@ -251,5 +251,19 @@ def test_fast_pacer_caps_idle_real_time_factor_but_not_motions():
     assert clock.now == pytest.approx(0.1, rel=0.02)
     before = clock.now
     for k in range(1000, 2000):
-        pacer.pace(k, busy=True)
+        pacer.pace(k, busy=lambda: True)
     assert clock.now == before
+
+
+def test_fast_pacer_with_zero_rtf_pauses_until_busy():
+    clock = FakeClock()
+    pacer = Pacer(0.001, fast=True, idle_rtf=0.0, max_catch_up_steps=10, clock=clock, sleep=clock.sleep)
+    waits = []
+
+    def wait(timeout):
+        waits.append(timeout)
+        clock.now += timeout
+
+    calls = iter([False, False, False, True, True])
+    pacer.pace(0, busy=lambda: next(calls), wait=wait)
+    assert len(waits) == 3

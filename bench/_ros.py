@@ -1,0 +1,204 @@
+"""Shared helpers of the ROS benchmarks: a private loopback DDS domain, node subprocesses, a client, tables.
+
+Import this module before anything imports rclpy: :func:`setup_environment`
+sets ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` and a private
+``ROS_DOMAIN_ID`` (60-70) in ``os.environ``, which every process started
+from here inherits.
+"""
+
+from __future__ import annotations
+
+import atexit
+import os
+import random
+import signal
+import subprocess
+import sys
+import tempfile
+import threading
+import time
+from pathlib import Path
+
+import numpy as np
+
+ROOT = Path(__file__).resolve().parents[1]
+BIN = Path(sys.executable).parent
+DOMAINS = range(60, 71)
+
+if str(ROOT) not in sys.path:
+    sys.path.insert(0, str(ROOT))
+
+
+def setup_environment(domain=None):
+    """Loopback-only discovery and a private domain id; returns the domain id.
+
+    ``domain`` None: a random id in 60-70 (or the ``ROS_DOMAIN_ID`` already set, if it is in 60-70).
+    """
+    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    if domain is None:
+        current = os.environ.get("ROS_DOMAIN_ID", "")
+        domain = int(current) if current.isdigit() and int(current) in DOMAINS else random.SystemRandom().choice(
+            list(DOMAINS))
+    if int(domain) not in DOMAINS:
+        raise SystemExit(f"ROS_DOMAIN_ID {domain} is outside the benchmarks' private range 60-70")
+    os.environ["ROS_DOMAIN_ID"] = str(int(domain))
+    return int(domain)
+
+
+def foreign_nodes(node, settle=1.0):
+    """Names of nodes in the domain that this benchmark did not start (checked after ``settle`` s)."""
+    time.sleep(settle)
+    return [f"{ns.rstrip('/')}/{name}" for name, ns in node.get_node_names_and_namespaces()
+            if name != node.get_name()]
+
+
+# --- node subprocesses ------------------------------------------------------------------------------
+
+_children = []
+
+
+def _kill_children():
+    for child in list(_children):
+        child.stop(timeout=5.0)
+
+
+atexit.register(_kill_children)
+
+
+class Child:
+    """A process started by the benchmark (own session), its output kept in a log file."""
+
+    def __init__(self, args, name):
+        self.name = name
+        self.args = [str(a) for a in args]
+        self.log = tempfile.NamedTemporaryFile("w+", prefix=f"bench-{name}-", suffix=".log", delete=False)
+        self.process = subprocess.Popen(self.args, stdout=self.log, stderr=subprocess.STDOUT, env=os.environ.copy(),
+                                        start_new_session=True)
+        self.returncode = None
+        _children.append(self)
+
+    @classmethod
+    def node(cls, executable, params=None, log_level="warn"):
+        """A console script of the suite with ``-p key:=value`` parameters."""
+        args = [BIN / executable, "--ros-args", "--log-level", log_level]
+        for key, value in (params or {}).items():
+            args += ["-p", f"{key}:={value}"]
+        return cls(args, executable)
+
+    @classmethod
+    def python(cls, code, name):
+        """``python -c code`` with this interpreter."""
+        return cls([sys.executable, "-c", code], name)
+
+    def output(self):
+        self.log.flush()
+        return Path(self.log.name).read_text(errors="replace")
+
+    def alive(self):
+        return self.process.poll() is None
+
+    def stop(self, timeout=10.0):
+        """SIGINT, then SIGKILL of its process group; returns the exit code."""
+        if self.process.poll() is None:
+            self.process.send_signal(signal.SIGINT)
+            try:
+                self.process.wait(timeout)
+            except subprocess.TimeoutExpired:
+                os.killpg(self.process.pid, signal.SIGKILL)
+                self.process.wait(timeout)
+        if self in _children:
+            _children.remove(self)
+        self.returncode = self.process.returncode
+        return self.returncode
+
+    def problems(self):
+        """Lines of the log that look like errors or tracebacks."""
+        keys = ("Traceback", "Error", "error:", "Exception", "exception")
+        return [line for line in self.output().splitlines() if any(k in line for k in keys)]
+
+
+# --- client --------------------------------------------------------------------------------------------
+
+
+class Client:
+    """An rclpy node spun by a SingleThreadedExecutor in a background thread.
+
+    Service calls wait on the future with a threading.Event (add_done_callback),
+    never with spin_until_future_complete.
+    """
+
+    def __init__(self, name="dexter_bench_client"):
+        import rclpy
+        from rclpy.executors import SingleThreadedExecutor
+
+        self.node = rclpy.create_node(name)
+        self.executor = SingleThreadedExecutor()
+        self.executor.add_node(self.node)
+        self._thread = threading.Thread(target=self.executor.spin, name="bench-executor", daemon=True)
+        self._thread.start()
+
+    def client(self, srv_type, name, timeout=30.0):
+        client = self.node.create_client(srv_type, name)
+        if not client.wait_for_service(timeout_sec=timeout):
+            raise TimeoutError(f"service {name} not available after {timeout} s")
+        return client
+
+    @staticmethod
+    def call(client, request, timeout=10.0):
+        """One call; returns (response, wall seconds from call_async to the done callback)."""
+        done = threading.Event()
+        t0 = time.perf_counter()
+        future = client.call_async(request)
+        future.add_done_callback(lambda _: done.set())
+        if not done.wait(timeout):
+            raise TimeoutError(f"service {client.srv_name} did not answer within {timeout} s")
+        return future.result(), time.perf_counter() - t0
+
+    def close(self):
+        self.executor.shutdown(timeout_sec=2.0)
+        self._thread.join(timeout=2.0)
+        self.node.destroy_node()
+
+
+def wait_until(predicate, timeout, interval=0.02, what="condition"):
+    deadline = time.monotonic() + timeout
+    while time.monotonic() < deadline:
+        if predicate():
+            return
+        time.sleep(interval)
+    raise TimeoutError(f"timed out after {timeout} s waiting for {what}")
+
+
+def diagnostic_values(msg, name_prefix="dexter_driver"):
+    """key -> value of the first status of a DiagnosticArray whose name starts with ``name_prefix``."""
+    for status in msg.status:
+        if status.name.startswith(name_prefix):
+            return {kv.key: kv.value for kv in status.values}
+    return None
+
+
+# --- figures -------------------------------------------------------------------------------------------
+
+
+def pct(values, q):
+    values = np.asarray(values, dtype=float)
+    return float(np.percentile(values, q)) if values.size else float("nan")
+
+
+def table(headers, rows, aligns=None):
+    """A plain-text table (list of lines joined)."""
+    cells = [[str(h) for h in headers]] + [[str(c) for c in row] for row in rows]
+    widths = [max(len(r[i]) for r in cells) for i in range(len(headers))]
+    aligns = aligns or ["<"] + [">"] * (len(headers) - 1)
+    def line(r):
+        return "  ".join(f"{c:{a}{w}}" for c, a, w in zip(r, aligns, widths))
+    out = [line(cells[0]), "  ".join("-" * w for w in widths)]
+    out += [line(r) for r in cells[1:]]
+    return "\n".join(out)
+
+
+def machine_line():
+    import platform
+
+    return (f"{platform.node()} | {platform.processor() or platform.machine()} | {os.cpu_count()} CPUs | "
+            f"Python {platform.python_version()} | load {os.getloadavg()[0]:.2f}")

@@ -1,0 +1,245 @@
+"""CPU cost of one driver control cycle: physics + PID + amortised state publishing.
+
+Three measurements, all in this process:
+
+1. ``DriverCore.step()`` alone (PyBullet step, encoders, reference, PID),
+   timed per call: CPU time of this thread (``time.thread_time_ns``) and
+   wall time (``time.perf_counter_ns``); median, p99, mean. A breakdown times
+   the parts of a step on their own (same calls, separate loops).
+2. ``DriverNode._publish_state`` (JointState + PoseStamped + Clock built and
+   published, with ``model.fk``), which the node runs once every
+   ``control_rate_hz / state_rate_hz`` steps: timed per call, with nobody
+   subscribed, after the node's loop thread has been stopped.
+3. The real ``DriverNode`` (rclpy in-process, executor spun in a background
+   thread, ``mode:=fast fast_idle_rtf:=-1`` = unpaced): its own counters
+   ``loop_cpu_s`` (CPU of the loop thread without the waits) and
+   ``core.steps`` are read every wall second; the figure is
+   ``d loop_cpu_s / d steps`` per 1-s window, median over the windows
+   (target <= 50 us per cycle at 1 kHz).
+
+Everything is measured at control_rate_hz 1000 and 3000 (state published at 250 Hz of sim time).
+
+Usage::
+
+    .venv/bin/python bench/bench_driver_cycle.py [--quick] [--steps 20000] [--windows 8]
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import threading
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _ros  # noqa: E402  (sets sys.path to the repository root)
+
+import numpy as np  # noqa: E402
+
+TARGET_US = 50.0
+
+
+def stats_us(ns):
+    a = np.asarray(ns, dtype=float) / 1e3
+    return float(np.median(a)), _ros.pct(a, 99), float(a.mean())
+
+
+def time_calls(fn, count):
+    """Per-call thread-CPU and wall ns of ``fn()``."""
+    cpu = np.empty(count)
+    wall = np.empty(count)
+    tcpu, twall = time.thread_time_ns, time.perf_counter_ns
+    for i in range(count):
+        c0, w0 = tcpu(), twall()
+        fn()
+        w1, c1 = twall(), tcpu()
+        cpu[i], wall[i] = c1 - c0, w1 - w0
+    return cpu, wall
+
+
+def bench_core(model, rate, steps):
+    from dexter_driver.core import DriverCore
+
+    core = DriverCore(model, control_rate_hz=rate)
+    try:
+        for _ in range(500):
+            core.step()
+        cpu, wall = time_calls(core.step, steps)
+    finally:
+        core.close()
+    return cpu, wall
+
+
+def bench_breakdown(model, rate, count):
+    """The parts of one step, each timed in its own loop (thread CPU, median us)."""
+    from dexter_driver.core import DriverCore
+
+    core = DriverCore(model, control_rate_hz=rate)
+    try:
+        for _ in range(200):
+            core.step()
+        q, _ = core.sim.state()
+        qm, qdm = core.encoders.sample(q)
+        torque = core.pid.update(core._hold, core._zeros, qm, qdm, core._zeros)
+        parts = {
+            "sim.state() (getJointStates)": lambda: core.sim.state(),
+            "encoders.sample()": lambda: core.encoders.sample(q),
+            "pid.update()": lambda: core.pid.update(core._hold, core._zeros, qm, qdm, core._zeros),
+            "sim.step() (set torques + stepSimulation)": lambda: core.sim.step(torque),
+        }
+        out = {}
+        for name, fn in parts.items():
+            cpu, _ = time_calls(fn, count)
+            out[name] = float(np.median(cpu)) / 1e3
+    finally:
+        core.close()
+    return out
+
+
+def bench_node(rate, windows, publish_calls):
+    """Run the real DriverNode unpaced; per-window us/cycle from its counters, then time _publish_state."""
+    import rclpy
+    from rclpy.executors import SingleThreadedExecutor
+
+    from dexter_driver.node import DriverNode
+
+    rclpy.init(args=["--ros-args", "--log-level", "warn", "-p", "mode:=fast", "-p", "fast_idle_rtf:=-1.0",
+                     "-p", f"control_rate_hz:={rate:.1f}"])
+    node = executor = spinner = None
+    result = {}
+    try:
+        node = DriverNode()
+        executor = SingleThreadedExecutor()
+        executor.add_node(node)
+        spinner = threading.Thread(target=executor.spin, name="bench-node-executor", daemon=True)
+        spinner.start()
+        others = _ros.foreign_nodes(node, settle=1.0)  # also the warm-up of the loop
+        samples = []
+        for _ in range(windows + 1):
+            samples.append((time.perf_counter(), node.core.steps, node.loop_cpu_s, time.process_time()))
+            time.sleep(1.0)
+        rows = []
+        for (w0, s0, c0, p0), (w1, s1, c1, p1) in zip(samples, samples[1:]):
+            steps = s1 - s0
+            rows.append({
+                "us_per_cycle": 1e6 * (c1 - c0) / max(steps, 1),
+                "steps_per_s": steps / (w1 - w0),
+                "process_cpu_us_per_cycle": 1e6 * (p1 - p0) / max(steps, 1),
+            })
+        result["windows"] = rows
+        result["foreign"] = others
+        result["decimation"] = node.decimation
+        result["loop_thread_alive"] = node._thread.is_alive()
+        # Stop the loop thread, then time the state publication alone from this thread.
+        node._running = False
+        node.book.wake()
+        node._thread.join(timeout=5.0)
+        m = node.core.measurement()
+        fk = node.model.fk
+        for _ in range(200):
+            node._publish_state(m)
+        result["publish"] = time_calls(lambda: node._publish_state(m), publish_calls)
+        result["fk"] = time_calls(lambda: fk(m.position), publish_calls)
+    finally:
+        if executor is not None:
+            executor.shutdown(timeout_sec=2.0)
+        if spinner is not None:
+            spinner.join(timeout=2.0)
+        if node is not None:
+            node.close()
+            node.destroy_node()
+        rclpy.try_shutdown()
+    return result
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true", help="shorter run (5,000 steps, 3 windows)")
+    parser.add_argument("--steps", type=int, default=None, help="timed core.step() calls per rate (20000)")
+    parser.add_argument("--windows", type=int, default=None, help="1-s windows of the node run per rate (8)")
+    parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (60-70; default random)")
+    args = parser.parse_args()
+    steps = args.steps or (5000 if args.quick else 20000)
+    windows = args.windows or (3 if args.quick else 8)
+    publish_calls = 2000 if args.quick else 5000
+    domain = _ros.setup_environment(args.domain)
+    sys.setswitchinterval(0.0005)  # as dexter_driver's main(): the loop shares the GIL with the executor
+
+    from dexter_model import RobotModel
+
+    model = RobotModel.from_yaml("dexter")
+    print("bench_driver_cycle: CPU per driver control cycle")
+    print(_ros.machine_line())
+    print(f"ROS_DOMAIN_ID {domain}, discovery LOCALHOST; {steps} core steps, {windows} x 1 s node windows per rate\n")
+
+    rates = (1000.0, 3000.0)
+    core_res, breakdown, node_res = {}, {}, {}
+    for rate in rates:
+        core_res[rate] = bench_core(model, rate, steps)
+        breakdown[rate] = bench_breakdown(model, rate, max(2000, steps // 10))
+    for rate in rates:
+        node_res[rate] = bench_node(rate, windows, publish_calls)
+
+    print("1. DriverCore.step() alone (physics + encoders + reference + PID), per call")
+    rows = []
+    for rate in rates:
+        cpu, wall = core_res[rate]
+        c, w = stats_us(cpu), stats_us(wall)
+        rows.append([f"{rate:.0f} Hz", f"{c[0]:.1f}", f"{c[1]:.1f}", f"{c[2]:.1f}", f"{w[0]:.1f}", f"{w[1]:.1f}",
+                     f"{w[2]:.1f}"])
+    print(_ros.table(["rate", "CPU p50 us", "CPU p99 us", "CPU mean us", "wall p50 us", "wall p99 us",
+                      "wall mean us"], rows))
+    print("\n   breakdown (each part timed in its own loop, thread CPU median us)")
+    names = list(breakdown[rates[0]])
+    rows = [[n] + [f"{breakdown[r][n]:.1f}" for r in rates] for n in names]
+    rows.append(["sum of parts"] + [f"{sum(breakdown[r].values()):.1f}" for r in rates])
+    print(_ros.table(["part"] + [f"{r:.0f} Hz" for r in rates], rows))
+
+    print("\n2. DriverNode._publish_state (JointState + PoseStamped + Clock + model.fk), no subscriber, per call")
+    rows = []
+    for rate in rates:
+        res = node_res[rate]
+        c, w = stats_us(res["publish"][0]), stats_us(res["publish"][1])
+        fk = stats_us(res["fk"][0])
+        dec = res["decimation"]
+        rows.append([f"{rate:.0f} Hz", f"1/{dec}", f"{c[0]:.1f}", f"{c[1]:.1f}", f"{w[0]:.1f}", f"{fk[0]:.1f}",
+                     f"{c[0] / dec:.1f}"])
+    print(_ros.table(["rate", "every", "CPU p50 us", "CPU p99 us", "wall p50 us", "of which fk p50 us",
+                      "amortised us/cycle"], rows))
+
+    print("\n3. Real DriverNode, mode fast, fast_idle_rtf -1 (unpaced): loop_cpu_s / core.steps per 1-s window")
+    rows = []
+    summary = []
+    for rate in rates:
+        res = node_res[rate]
+        us = [w["us_per_cycle"] for w in res["windows"]]
+        sps = [w["steps_per_s"] for w in res["windows"]]
+        proc = [w["process_cpu_us_per_cycle"] for w in res["windows"]]
+        med = float(np.median(us))
+        core_p50 = stats_us(core_res[rate][0])[0]
+        pub_amortised = stats_us(res["publish"][0])[0] / res["decimation"]
+        rows.append([f"{rate:.0f} Hz", len(us), f"{med:.1f}", f"{min(us):.1f}", f"{max(us):.1f}",
+                     f"{np.median(sps):.0f}", f"{np.median(sps) / rate:.2f}", f"{np.median(proc):.1f}",
+                     f"{core_p50 + pub_amortised:.1f}"])
+        summary.append((rate, med))
+        if res["foreign"]:
+            print(f"   note: other nodes seen in domain {domain}: {res['foreign']}")
+    print(_ros.table(["rate", "windows", "us/cycle median", "min", "max", "steps/s", "RTF",
+                      "process CPU us/cycle", "core p50 + publish/N"], rows))
+    print("   (us/cycle = CPU of the loop thread per step incl. amortised publishing; process CPU includes the"
+          " executor thread and DDS threads)")
+    print("   per-window us/cycle:")
+    for rate in rates:
+        print(f"     {rate:.0f} Hz: " + ", ".join(f"{w['us_per_cycle']:.1f}" for w in node_res[rate]["windows"]))
+
+    print("\nComparison against the target (<= 50 us per cycle at 1 kHz, median window):")
+    for rate, med in summary:
+        verdict = ("PASS" if med <= TARGET_US else "FAIL") if rate == 1000.0 else "(info)"
+        print(f"  {rate:.0f} Hz: {med:.1f} us/cycle  {verdict}   "
+              f"= {100 * med * rate / 1e6:.1f} % of one core at real time")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

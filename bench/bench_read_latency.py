@@ -1,0 +1,160 @@
+"""Round trip of ``read_arm_q`` on the running driver against a bare rclpy service, in the same run.
+
+- driver: ``dexter_driver --ros-args -p mode:=fast`` (default ``fast_idle_rtf`` 10: the
+  servo loop holds the arm at 10x real time in the same process as the service);
+- bare: a separate ``python -c`` process with a plain rclpy node serving
+  ``dexter_interfaces/srv/ReadArmQ`` on ``/bench/read_arm_q`` (SingleThreadedExecutor),
+  answering the same response (8 joint angles, success, a message of the same length).
+
+The client spins its executor in a background thread and waits on each
+future with a threading.Event (add_done_callback); never
+spin_until_future_complete. Calls are made one at a time, in alternating blocks
+(driver block, bare block, ...) so that both see the same machine load;
+round trip = ``call_async`` to the done callback, ``time.perf_counter``.
+
+Targets: p50(driver) / p50(bare) <= 1.3, p99(driver) <= 2 ms.
+
+Usage::
+
+    .venv/bin/python bench/bench_read_latency.py [--quick] [--calls 2000] [--block 100]
+"""
+
+from __future__ import annotations
+
+import argparse
+import os
+import sys
+import time
+from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+import _ros  # noqa: E402
+
+import numpy as np  # noqa: E402
+
+TARGET_RATIO = 1.3
+TARGET_P99_MS = 2.0
+
+BARE_SERVER = r"""
+import rclpy
+from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
+from dexter_interfaces.srv import ReadArmQ
+
+Q = [0.0, 0.0, 60.0, 0.0, 60.0, 0.0, 45.0, 0.0]
+MESSAGE = "encoder reading at t = 123.456 s"
+
+def read_arm_q(request, response):
+    response.q = list(Q)
+    response.success = True
+    response.message = MESSAGE
+    return response
+
+rclpy.init()
+node = rclpy.create_node("bare_read_server", namespace="bench")
+node.create_service(ReadArmQ, "read_arm_q", read_arm_q)
+executor = SingleThreadedExecutor()
+executor.add_node(node)
+try:
+    executor.spin()
+except (KeyboardInterrupt, ExternalShutdownException):
+    pass
+finally:
+    node.destroy_node()
+    rclpy.try_shutdown()
+"""
+
+
+def summary(ms):
+    a = np.asarray(ms)
+    return {"n": a.size, "p50": _ros.pct(a, 50), "p90": _ros.pct(a, 90), "p99": _ros.pct(a, 99),
+            "max": float(a.max()), "mean": float(a.mean())}
+
+
+def main():
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true", help="shorter run (500 calls each)")
+    parser.add_argument("--calls", type=int, default=None, help="timed calls per server (2000)")
+    parser.add_argument("--block", type=int, default=100, help="calls per alternating block (100)")
+    parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (60-70; default random)")
+    args = parser.parse_args()
+    calls = args.calls or (500 if args.quick else 2000)
+    block = max(1, min(args.block, calls))
+    domain = _ros.setup_environment(args.domain)
+
+    import rclpy
+
+    from dexter_interfaces.srv import ReadArmQ
+    from dexter_model import RobotModel
+
+    model = RobotModel.from_yaml("dexter")
+    home_deg = model.to_user(model.home)
+
+    rclpy.init()
+    client = _ros.Client("dexter_bench_latency")
+    print("bench_read_latency: read_arm_q round trip, driver (fast mode, fast_idle_rtf 10) vs a bare rclpy service")
+    print(_ros.machine_line())
+    others = _ros.foreign_nodes(client.node)
+    print(f"ROS_DOMAIN_ID {domain}, discovery LOCALHOST; {calls} calls each in alternating blocks of {block}"
+          + (f"; WARNING other nodes in the domain: {others}" if others else ""))
+    driver = _ros.Child.node("dexter_driver", {"mode": "fast"})
+    bare = _ros.Child.python(BARE_SERVER, "bare_read_server")
+    times = {"driver": [], "bare": []}
+    checks = {"driver": 0, "bare": 0}
+    try:
+        clients = {"driver": client.client(ReadArmQ, "/dexter/read_arm_q", timeout=60.0),
+                   "bare": client.client(ReadArmQ, "/bench/read_arm_q", timeout=60.0)}
+        first, _ = client.call(clients["driver"], ReadArmQ.Request())
+        if not first.success or np.abs(np.asarray(first.q) - home_deg).max() > 0.05:
+            print(f"  WARNING: unexpected driver answer {first}")
+        for name in clients:  # warm-up
+            for _ in range(100):
+                client.call(clients[name], ReadArmQ.Request())
+        time.sleep(0.5)
+        t0 = time.perf_counter()
+        done = 0
+        while done < calls:
+            n = min(block, calls - done)
+            for name in ("driver", "bare"):
+                c = clients[name]
+                for _ in range(n):
+                    response, dt = client.call(c, ReadArmQ.Request())
+                    times[name].append(1e3 * dt)
+                    checks[name] += bool(response.success) and len(response.q) == 8
+            done += n
+        elapsed = time.perf_counter() - t0
+    finally:
+        client.close()
+        rclpy.try_shutdown()
+        exits = {"driver": driver.stop(), "bare": bare.stop()}
+
+    s = {name: summary(v) for name, v in times.items()}
+    print(f"\n{2 * calls} calls in {elapsed:.1f} s (load average now {os.getloadavg()[0]:.2f})\n")
+    rows = [[name, s[name]["n"], f"{s[name]['p50']:.3f}", f"{s[name]['p90']:.3f}", f"{s[name]['p99']:.3f}",
+             f"{s[name]['max']:.2f}", f"{s[name]['mean']:.3f}", checks[name]] for name in ("driver", "bare")]
+    print(_ros.table(["server", "calls", "p50 ms", "p90 ms", "p99 ms", "max ms", "mean ms", "ok answers"], rows))
+
+    # Per-block medians show whether one side was hit by a load burst.
+    def block_medians(v):
+        return [float(np.median(v[i:i + block])) for i in range(0, len(v), block)]
+
+    bd, bb = block_medians(times["driver"]), block_medians(times["bare"])
+    ratios = [d / b for d, b in zip(bd, bb)]
+    print(f"\nper-block p50 ratio driver/bare: median {np.median(ratios):.2f}, range {min(ratios):.2f}-{max(ratios):.2f}"
+          f" over {len(ratios)} block pairs")
+    ratio = s["driver"]["p50"] / s["bare"]["p50"]
+    print("\nComparison against the targets:")
+    print(f"  p50 driver / p50 bare = {s['driver']['p50']:.3f} / {s['bare']['p50']:.3f} = {ratio:.2f}  "
+          f"(target <= {TARGET_RATIO})  {'PASS' if ratio <= TARGET_RATIO else 'FAIL'}")
+    print(f"  p99 driver = {s['driver']['p99']:.3f} ms  (target <= {TARGET_P99_MS} ms)  "
+          f"{'PASS' if s['driver']['p99'] <= TARGET_P99_MS else 'FAIL'}")
+    print(f"  (p99 bare = {s['bare']['p99']:.3f} ms, p99 ratio {s['driver']['p99'] / s['bare']['p99']:.2f})")
+    for name, child in (("driver", driver), ("bare", bare)):
+        if exits[name] != 0 or child.problems():
+            print(f"  {name} exited {exits[name]}; log {child.log.name}:")
+            for line in child.problems()[:10]:
+                print(f"    {line}")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
