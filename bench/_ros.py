@@ -29,20 +29,59 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 
-def setup_environment(domain=None):
-    """Loopback-only discovery and a private domain id; returns the domain id.
+def setup_environment(domain=None, probe=True):
+    """Loopback-only discovery and a private, unused domain id (set in ``os.environ``); returns the id.
 
-    ``domain`` None: a random id in 60-70 (or the ``ROS_DOMAIN_ID`` already set, if it is in 60-70).
+    ``domain`` None: the first id of 60-70 (random order) in which no node is seen within 3.5 s
+    (other test sessions on this machine pick domains at random too). A given ``domain`` is
+    only checked, with a warning when it is in use. Must run before ``rclpy.init``.
     """
     os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    if domain is None:
-        current = os.environ.get("ROS_DOMAIN_ID", "")
-        domain = int(current) if current.isdigit() and int(current) in DOMAINS else random.SystemRandom().choice(
-            list(DOMAINS))
-    if int(domain) not in DOMAINS:
+    if domain is not None and int(domain) not in DOMAINS:
         raise SystemExit(f"ROS_DOMAIN_ID {domain} is outside the benchmarks' private range 60-70")
-    os.environ["ROS_DOMAIN_ID"] = str(int(domain))
-    return int(domain)
+    candidates = [int(domain)] if domain is not None else random.SystemRandom().sample(list(DOMAINS), len(DOMAINS))
+    chosen, busy = candidates[0], {}
+    if probe:
+        for d in candidates:
+            others = _nodes_in_domain(d)
+            if not others:
+                chosen = d
+                break
+            busy[d] = others
+        else:
+            chosen = min(busy, key=lambda d: len(busy[d]))
+            if domain is None:
+                print(f"WARNING: every candidate domain is in use ({busy}); using {chosen}", file=sys.stderr)
+        if domain is not None and busy:
+            print(f"WARNING: ROS_DOMAIN_ID {chosen} is in use by {busy[chosen]}", file=sys.stderr)
+    os.environ["ROS_DOMAIN_ID"] = str(chosen)
+    return chosen
+
+
+def _nodes_in_domain(domain, settle=3.5):
+    """Node names visible in ``domain`` within ``settle`` s (a throw-away rclpy context; loopback discovery).
+
+    A new participant here sees the others only after 2-3 s (their periodic announcements).
+    """
+    import rclpy
+    from rclpy.context import Context
+
+    context = Context()
+    rclpy.init(context=context, domain_id=int(domain))
+    try:
+        node = rclpy.create_node("dexter_bench_probe", context=context)
+        try:
+            deadline = time.monotonic() + settle
+            while True:
+                others = [f"{ns.rstrip('/')}/{name}" for name, ns in node.get_node_names_and_namespaces()
+                          if name != node.get_name()]
+                if others or time.monotonic() > deadline:
+                    return others
+                time.sleep(0.1)
+        finally:
+            node.destroy_node()
+    finally:
+        context.try_shutdown()
 
 
 def foreign_nodes(node, settle=1.0):
@@ -55,11 +94,19 @@ def foreign_nodes(node, settle=1.0):
 # --- node subprocesses ------------------------------------------------------------------------------
 
 _children = []
+_all_children = []
 
 
 def _kill_children():
+    """At exit: stop what still runs; delete the logs of children that exited cleanly."""
     for child in list(_children):
         child.stop(timeout=5.0)
+    for child in _all_children:
+        if child.returncode == 0 and not child.problems():
+            try:
+                os.unlink(child.log.name)
+            except OSError:
+                pass
 
 
 atexit.register(_kill_children)
@@ -76,6 +123,7 @@ class Child:
                                         start_new_session=True)
         self.returncode = None
         _children.append(self)
+        _all_children.append(self)
 
     @classmethod
     def node(cls, executable, params=None, log_level="warn"):

@@ -75,6 +75,8 @@ def main():
     parser.add_argument("--quick", action="store_true", help="shorter run (500 calls each)")
     parser.add_argument("--calls", type=int, default=None, help="timed calls per server (2000)")
     parser.add_argument("--block", type=int, default=100, help="calls per alternating block (100)")
+    parser.add_argument("--idle-rtf", type=float, default=None,
+                        help="driver fast_idle_rtf (default: the driver's own default, 10)")
     parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (60-70; default random)")
     args = parser.parse_args()
     calls = args.calls or (500 if args.quick else 2000)
@@ -96,7 +98,11 @@ def main():
     others = _ros.foreign_nodes(client.node)
     print(f"ROS_DOMAIN_ID {domain}, discovery LOCALHOST; {calls} calls each in alternating blocks of {block}"
           + (f"; WARNING other nodes in the domain: {others}" if others else ""))
-    driver = _ros.Child.node("dexter_driver", {"mode": "fast"})
+    params = {"mode": "fast"}
+    if args.idle_rtf is not None:
+        params["fast_idle_rtf"] = args.idle_rtf
+        print(f"driver fast_idle_rtf {args.idle_rtf:g} (not the default 10)")
+    driver = _ros.Child.node("dexter_driver", params)
     bare = _ros.Child.python(BARE_SERVER, "bare_read_server")
     times = {"driver": [], "bare": []}
     checks = {"driver": 0, "bare": 0}

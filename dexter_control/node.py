@@ -49,6 +49,9 @@ class ControllerNode(Node):
                                tolerances, p["cartesian_gain"], p["status_period"])
         self.min_spacing_ns = int(1e9 / p["rate_hz"]) - 1000
         self.last_update_ns = None
+        self.last_motion_id = 0
+        self.latest_state = None
+        self.start_after_ns = 0
         self.command_pub = self.create_publisher(JointCommand, "joint_command", RELIABLE)
         self.status_pub = self.create_publisher(MotionStatus, "motion_status", RELIABLE)
         self.create_subscription(PlannedTrajectory, "planned_trajectory", self._on_trajectory, RELIABLE)
@@ -57,8 +60,10 @@ class ControllerNode(Node):
         self.get_logger().info(f"Dexter controller up: {p['mode']}")
 
     def _on_trajectory(self, msg):
-        if not msg.success:
+        # A repeated motion id is the same motion planned again (the driver re-sends unanswered requests).
+        if not msg.success or msg.motion_id == self.last_motion_id:
             return
+        self.last_motion_id = msg.motion_id
         points = msg.trajectory.points
         times = np.array([pt.time_from_start.sec + 1e-9 * pt.time_from_start.nanosec for pt in points])
         Q = np.array([pt.positions for pt in points])
@@ -78,6 +83,11 @@ class ControllerNode(Node):
             if status is not None:
                 self._publish_status(status, msg.stamp)
         self.last_update_ns = None
+        # The motion starts at the first state sampled at or after its request. In fast mode the
+        # driver waits at that state, whether it arrived here before this trajectory or arrives after.
+        self.start_after_ns = stamp_to_ns(msg.stamp)
+        if self.latest_state is not None:
+            self._on_state(self.latest_state)
 
     def _on_request(self, msg):
         if msg.type == MotionRequest.TYPE_STOP:
@@ -86,9 +96,12 @@ class ControllerNode(Node):
                 self._publish_status(status, msg.stamp)
 
     def _on_state(self, msg):
+        self.latest_state = msg
         if not self.tracker.active:
             return
         stamp_ns = stamp_to_ns(msg.header.stamp)
+        if stamp_ns < self.start_after_ns:
+            return
         if self.last_update_ns is not None and 0 < stamp_ns - self.last_update_ns < self.min_spacing_ns:
             return
         motion_id = self.tracker.motion.motion_id

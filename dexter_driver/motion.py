@@ -3,7 +3,10 @@
 Policy (documented in the README): a move request while another motion is
 pending or running is refused with "busy"; ``stop`` ends the running motion.
 A motion is *pending* from its request until the controller accepts it (or
-the planner rejects it) and *active* until a terminal status arrives.
+the planner rejects it) and *active* until a terminal status arrives. A
+pending request is published again every ``resend_interval``: a node that
+was just (re)started may not have matched the first one. The planner and
+controller treat a repeated motion id as the same motion.
 """
 
 import threading
@@ -32,6 +35,8 @@ class MotionRecord:
     wait: bool
     deadline: float
     watchdog_trips: int = 0
+    request: object = None
+    sent_at: float = 0.0
     state: int = -1
     message: str = ""
     progress: float = 0.0
@@ -65,9 +70,13 @@ class MotionBook:
             return self._current is not None
 
     def active_id(self):
-        """Id of the accepted motion, or 0."""
+        """Id of the pending or accepted motion, or 0.
+
+        A command of a pending motion is followed too: the controller's first command and its
+        ACCEPTED status travel on different topics and may arrive in either order.
+        """
         with self._cv:
-            return self._current.motion_id if self._current is not None and self._current.state != -1 else 0
+            return self._current.motion_id if self._current is not None else 0
 
     def wait_for_change(self, timeout):
         """Block the calling (loop) thread until the book changes or ``timeout`` s pass."""
@@ -135,6 +144,15 @@ class MotionBook:
                 return None
             self._close(record, MotionStatus.STOPPED, message)
             return record.motion_id
+
+    def resend_due(self, now, interval):
+        """The pending request to publish again (a node that joined late may have missed it), or None."""
+        with self._cv:
+            record = self._current
+            if record is None or record.state != -1 or record.request is None or now < record.sent_at + interval:
+                return None
+            record.sent_at = now
+            return record.request
 
     def expire(self, now, watchdog_trips, response_timeout):
         """Fail a motion whose planner/controller went silent; returns True if one was failed."""

@@ -37,6 +37,9 @@ from .parameters import driver_parameters
 from .urdf import build_urdf
 from .validation import check_cartesian_goal, check_joint_goal
 
+#: Wall seconds between publications of a request that no one has answered yet.
+RESEND_INTERVAL_S = 0.4
+
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 
 
@@ -122,16 +125,12 @@ class DriverNode(Node):
 
     def _lockstep(self, m):
         """Fast mode: wait for the planner's answer, then for the command answering state ``m``."""
-        was_pending = False
         give_up = time.monotonic() + 2.0 * self.p["response_timeout"]
         while self._running and self.book.has_pending() and time.monotonic() < give_up:
-            was_pending = True
             self.book.wait_for_change(0.01)
         if not self.book.lockstep_active():
             return
-        if was_pending:
-            # The controller accepted while the loop waited: it needs the state it starts from.
-            self._publish_state(m)
+        # The controller answers this state (the first one at or after the request when a motion starts).
         wanted = self.epoch_ns + m.stamp_ns
         with self._command_cv:
             self._command_cv.wait_for(lambda: self._last_command_ns >= wanted or not self.book.lockstep_active(),
@@ -159,7 +158,7 @@ class DriverNode(Node):
     def _on_command(self, msg):
         # Commands of the running motion are followed; motion id 0 is a direct servo command,
         # accepted only while no motion runs. Anything else is a stale command: ignored.
-        if msg.motion_id == self.book.active_id() and not (msg.motion_id == 0 and self.book.busy()):
+        if msg.motion_id == self.book.active_id():
             stamp_ns = stamp_to_ns(msg.stamp) - self.epoch_ns
             if msg.mode == JointCommand.MODE_HOLD:
                 reason = self.core.hold(np.asarray(msg.position) if len(msg.position) == self.model.n else None)
@@ -247,6 +246,7 @@ class DriverNode(Node):
                                 self.core.stats.watchdog_trips)
         goal.motion_id = record.motion_id
         ns_to_stamp(self.epoch_ns + m.stamp_ns, goal.stamp)
+        record.request, record.sent_at = goal, time.monotonic()
         self.request_pub.publish(goal)
         await record.accepted
         if not record.accepted.result():
@@ -276,7 +276,11 @@ class DriverNode(Node):
 
     def _check_deadlines(self):
         """Fail motions whose planner/controller went silent (wall-clock budget, documented)."""
-        expired = self.book.expire(time.monotonic(), self.core.stats.watchdog_trips, self.p["response_timeout"])
+        now = time.monotonic()
+        again = self.book.resend_due(now, RESEND_INTERVAL_S)
+        if again is not None:
+            self.request_pub.publish(again)
+        expired = self.book.expire(now, self.core.stats.watchdog_trips, self.p["response_timeout"])
         if expired:
             self.core.hold()
         with self._command_cv:

@@ -94,6 +94,7 @@ class PlannerNode(Node):
         return Plan(False, f"unknown request type {request.type}")
 
     def _on_request(self, request):
+        # A repeated motion id is the driver re-sending an unanswered request: plan it again.
         if request.type == MotionRequest.TYPE_STOP:
             return
         started = time.perf_counter()

@@ -114,5 +114,6 @@ def wait_until(predicate, timeout, interval=0.01, what="condition"):
 
 
 def stamp_s(msg):
-    """Header stamp of a message in seconds."""
-    return msg.header.stamp.sec + 1e-9 * msg.header.stamp.nanosec
+    """Stamp of a message (its header's, or its own ``stamp`` field) in seconds."""
+    stamp = msg.header.stamp if hasattr(msg, "header") else msg.stamp
+    return stamp.sec + 1e-9 * stamp.nanosec

@@ -19,10 +19,14 @@ def run_fresh_move():
     client = RosClient("determinism_client")
     try:
         states = client.collect(JointState, "/dexter/joint_states")
+        statuses = client.collect(MotionStatus, "/dexter/motion_status")
         wait_ready(client)
         response = move_q(client, HOME_DEG + [10.0, -5.0, 8.0, 0.0, 6.0, 0.0, -7.0, 4.0])
         assert response.success, response.message
-        return [(m.header.stamp.sec, m.header.stamp.nanosec, tuple(m.position)) for m in states]
+        wait_until(lambda: any(s.state == MotionStatus.SUCCEEDED for s in statuses), 30, what="status")
+        end = [stamp_s(s) for s in statuses if s.state == MotionStatus.SUCCEEDED][0]
+        # Up to the state that completed the motion: afterwards the simulation pauses when it gets to it.
+        return [(m.header.stamp.sec, m.header.stamp.nanosec, tuple(m.position)) for m in states if stamp_s(m) <= end]
     finally:
         client.close()
         suite.stop()
@@ -40,7 +44,7 @@ def test_missing_controller_is_named_and_nothing_moves(ros, client):
     try:
         wait_ready(client, controller=False)
         before = read_q(client)
-        response = move_q(client, HOME_DEG + [10.0, 0, 0, 0, 0, 0, 0, 0])
+        response = move_q(client, HOME_DEG + [10.0, 0, 0, 0, 0, 0, 0, 0], discovery_timeout=0.0)
         assert not response.success and "controller not running" in response.message
         np.testing.assert_allclose(read_q(client), before, atol=0.005)
     finally:
@@ -75,7 +79,6 @@ def test_a_killed_controller_makes_the_arm_hold_and_a_restarted_one_resumes(ros,
         stale = controller_endpoints()
         suite.nodes["controller"] = NodeProcess("dexter_controller")
         wait_until(lambda: controller_endpoints() - stale, 30, what="the restarted controller to be discovered")
-        time.sleep(0.5)  # let the driver and planner match the new endpoints too (discovery, wall time)
         response = move_q(client, HOME_DEG)
         assert response.success, response.message
     finally:

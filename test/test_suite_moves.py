@@ -55,9 +55,15 @@ def pose_error(p_goal, p):
             np.degrees(np.linalg.norm(rotation_error(T_goal[:3, :3], T[:3, :3]))))
 
 
-def move_q(client, q, velocity=1.0, wait=True):
-    return client.call(MoveArmQ, "/dexter/move_arm_q", MoveArmQ.Request(q=list(map(float, q)), velocity=velocity,
-                                                                         wait=wait), timeout=120)
+def move_q(client, q, velocity=1.0, wait=True, discovery_timeout=10.0):
+    """move_arm_q; while the driver has not yet discovered the planner/controller, ask again."""
+    request = MoveArmQ.Request(q=list(map(float, q)), velocity=velocity, wait=wait)
+    deadline = time.monotonic() + discovery_timeout
+    while True:
+        response = client.call(MoveArmQ, "/dexter/move_arm_q", request, timeout=120)
+        if "not running" not in response.message or time.monotonic() > deadline:
+            return response
+        time.sleep(0.2)
 
 
 def go_home(client):
