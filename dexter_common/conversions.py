@@ -3,6 +3,8 @@
 import numpy as np
 from scipy.spatial.transform import Rotation
 
+from dexter_model.pose import matrix_to_quaternion
+
 
 def stamp_to_ns(stamp):
     """builtin_interfaces/Time -> integer nanoseconds."""
@@ -17,9 +19,9 @@ def ns_to_stamp(ns, msg):
 
 def transform_to_pose_msg(T, msg):
     """Fill a geometry_msgs/Pose (metres, quaternion) from a 4x4 transform; returns it."""
-    msg.position.x, msg.position.y, msg.position.z = (float(v) for v in T[:3, 3])
-    x, y, z, w = Rotation.from_matrix(T[:3, :3]).as_quat()
-    msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = float(x), float(y), float(z), float(w)
+    rows = T.tolist()
+    msg.position.x, msg.position.y, msg.position.z = rows[0][3], rows[1][3], rows[2][3]
+    msg.orientation.x, msg.orientation.y, msg.orientation.z, msg.orientation.w = matrix_to_quaternion(rows)
     return msg
 
 

@@ -63,6 +63,8 @@ class Pacer:
         wait : callable, optional
             ``wait(timeout)`` blocking until something changes (fast-mode pause).
         """
+        if self.fast and self.idle_rtf < 0:
+            return
         now = self.clock()
         if self._anchor_wall is None:
             self._reanchor(step, now)

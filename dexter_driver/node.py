@@ -17,7 +17,6 @@ from geometry_msgs.msg import PoseStamped
 from rclpy.callback_groups import ReentrantCallbackGroup
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy
-from rclpy.task import Future
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
@@ -28,6 +27,7 @@ from dexter_common.runner import run_node
 from dexter_interfaces.msg import JointCommand, MotionRequest, MotionStatus
 from dexter_interfaces.srv import MoveArmC, MoveArmC7, MoveArmQ, ReadArmC, ReadArmQ
 from dexter_model import RobotModel
+from dexter_model.kernel import FusedKernel
 from dexter_model.pose import pose_to_transform
 
 from .core import DriverCore
@@ -60,6 +60,7 @@ class DriverNode(Node):
         # Realtime stamps look like wall time; fast-mode stamps are sim time from 0 (published on /clock).
         self.epoch_ns = 0 if self.fast else time.time_ns()
         self.book = MotionBook()
+        self.kinematics = FusedKernel(self.model)  # the state publisher's FK, a few us per call
 
         self.joint_state_pub = self.create_publisher(JointState, "joint_states", 10)
         self.ee_pose_pub = self.create_publisher(PoseStamped, "ee_pose", 10)
@@ -148,7 +149,7 @@ class DriverNode(Node):
         self.joint_state_pub.publish(msg)
         pose = self._pose_msg
         pose.header.stamp = stamp
-        transform_to_pose_msg(self.model.fk(m.position), pose.pose)
+        transform_to_pose_msg(self.kinematics.fk(m.position), pose.pose)
         self.ee_pose_pub.publish(pose)
         if self.clock_pub is not None:
             self.clock_pub.publish(Clock(clock=stamp))
@@ -326,7 +327,8 @@ class DriverNode(Node):
 
 def main(args=None):
     """Console entry point ``dexter_driver``."""
-    sys.setswitchinterval(0.0005)  # the 1 kHz loop shares the GIL with the executor
+    # The servo loop shares the GIL with the executor: hand it over often so services answer fast.
+    sys.setswitchinterval(0.0001)
     return run_node(DriverNode, args)
 
 

@@ -18,7 +18,7 @@ def driver_parameters(driver_config):
         Param("gravity_compensation", False,
               "add the simulator's gravity torque inside the driver (off: the controller's feed-forward provides it)"),
         Param("gui", False, "open a PyBullet window (default headless DIRECT mode)"),
-        Param("fast_idle_rtf", 10.0,
+        Param("fast_idle_rtf", 5.0,
               "fast mode: maximum real-time factor while no motion runs; 0 pauses until a motion, < 0 unlimited",
               low=-1.0, high=1000.0),
         Param("lockstep_timeout", 0.5,

@@ -5,6 +5,7 @@ orientation as Z-Y-Z Euler angles in degrees, ``R = Rz(phi) Ry(theta) Rz(psi)``.
 Internally the model uses metres and rotation matrices.
 """
 
+import math
 import warnings
 
 import numpy as np
@@ -121,3 +122,29 @@ def rotation_error(R_goal, R):
         Axis times angle (rad) of ``R_goal R^T``.
     """
     return Rotation.from_matrix(np.asarray(R_goal) @ np.asarray(R).T).as_rotvec()
+
+
+def matrix_to_quaternion(R):
+    """Unit quaternion ``(x, y, z, w)`` of a rotation matrix, with ``w >= 0``.
+
+    Shepperd's method on plain floats: the state publisher calls this at the
+    state rate, where scipy's ``Rotation`` costs some 50 us per call for one
+    matrix against about 1 us here. Tested against scipy.
+    """
+    (r00, r01, r02), (r10, r11, r12), (r20, r21, r22) = R[0][:3], R[1][:3], R[2][:3]
+    trace = r00 + r11 + r22
+    if trace > 0.0:
+        s = 2.0 * math.sqrt(1.0 + trace)
+        q = ((r21 - r12) / s, (r02 - r20) / s, (r10 - r01) / s, 0.25 * s)
+    elif r00 > r11 and r00 > r22:
+        s = 2.0 * math.sqrt(1.0 + r00 - r11 - r22)
+        q = (0.25 * s, (r01 + r10) / s, (r02 + r20) / s, (r21 - r12) / s)
+    elif r11 > r22:
+        s = 2.0 * math.sqrt(1.0 + r11 - r00 - r22)
+        q = ((r01 + r10) / s, 0.25 * s, (r12 + r21) / s, (r02 - r20) / s)
+    else:
+        s = 2.0 * math.sqrt(1.0 + r22 - r00 - r11)
+        q = ((r02 + r20) / s, (r12 + r21) / s, 0.25 * s, (r10 - r01) / s)
+    norm = math.sqrt(q[0] * q[0] + q[1] * q[1] + q[2] * q[2] + q[3] * q[3])
+    sign = 1.0 if q[3] >= 0.0 else -1.0
+    return tuple(sign * v / norm for v in q)

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from dexter_model.pose import matrix_to_zyz, pose_to_transform, transform_to_pose, zyz_to_matrix
+from dexter_model.pose import matrix_to_quaternion, matrix_to_zyz, pose_to_transform, transform_to_pose, zyz_to_matrix
 
 
 def rz(t):
@@ -52,3 +52,14 @@ def test_pose_round_trip_in_dexter_units():
 def test_pose_needs_six_values():
     with pytest.raises(ValueError, match="6 values"):
         pose_to_transform([1.0, 2.0, 3.0])
+
+
+def test_fast_quaternion_matches_scipy():
+    rotations = Rotation.random(500, random_state=5)
+    special = Rotation.from_rotvec([[np.pi, 0, 0], [0, np.pi, 0], [0, 0, np.pi], [0, 0, 0]])
+    for R in np.concatenate([rotations.as_matrix(), special.as_matrix()]):
+        expected = Rotation.from_matrix(R).as_quat()
+        expected = expected if expected[3] >= 0 else -expected
+        got = np.array(matrix_to_quaternion(R))
+        assert np.allclose(got, expected, atol=1e-12) or np.allclose(got, -expected, atol=1e-12)
+        assert got[3] >= 0.0
