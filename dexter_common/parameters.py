@@ -50,3 +50,13 @@ def declare_all(node, params):
             raise ValueError(f"parameter {p.name} = {value} outside [{p.low}, {p.high}]")
         values[p.name] = value
     return values
+
+
+#: Every node's first parameter: which robot configuration its other defaults come from.
+CONFIG_PARAM = Param("config", "dexter",
+                     "robot configuration: a name in the installed config directory (dexter, scara) or a YAML path")
+
+
+def declare_config(node):
+    """Declare the ``config`` parameter and return its value."""
+    return declare_all(node, [CONFIG_PARAM])["config"]

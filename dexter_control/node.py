@@ -8,7 +8,7 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
 from dexter_common.conversions import stamp_to_ns
-from dexter_common.parameters import Param, declare_all
+from dexter_common.parameters import Param, declare_all, declare_config
 from dexter_common.runner import run_node
 from dexter_interfaces.msg import JointCommand, MotionRequest, MotionStatus, PlannedTrajectory
 from dexter_model import RobotModel
@@ -41,7 +41,7 @@ class ControllerNode(Node):
 
     def __init__(self):
         super().__init__("dexter_controller", namespace="dexter")
-        self.model = RobotModel.from_yaml(self.declare_parameter("config", "dexter").value)
+        self.model = RobotModel.from_yaml(declare_config(self))
         p = declare_all(self, controller_parameters(self.model.config))
         self.dynamics = DynamicsModel(self.model, payload=p["payload"])
         tolerances = Tolerances.from_config(self.model.config["controller"], self.model.joint_names)

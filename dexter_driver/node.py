@@ -22,7 +22,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from dexter_common.conversions import ns_to_stamp, stamp_to_ns, transform_to_pose_msg
-from dexter_common.parameters import declare_all
+from dexter_common.parameters import declare_all, declare_config
 from dexter_common.runner import run_node
 from dexter_interfaces.msg import JointCommand, MotionRequest, MotionStatus
 from dexter_interfaces.srv import MoveArmC, MoveArmC7, MoveArmQ, ReadArmC, ReadArmQ
@@ -48,8 +48,7 @@ class DriverNode(Node):
 
     def __init__(self):
         super().__init__("dexter_driver", namespace="dexter")
-        config_name = self.declare_parameter("config", "dexter").value
-        self.model = RobotModel.from_yaml(config_name)
+        self.model = RobotModel.from_yaml(declare_config(self))
         p = declare_all(self, driver_parameters(self.model.config["driver"]))
         self.p = p
         self.fast = p["mode"] == "fast"

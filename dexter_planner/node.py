@@ -12,7 +12,7 @@ from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from dexter_common.conversions import pose_msg_to_transform
-from dexter_common.parameters import Param, declare_all
+from dexter_common.parameters import Param, declare_all, declare_config
 from dexter_common.runner import run_node
 from dexter_interfaces.msg import MotionRequest, MotionStatus, PlannedTrajectory
 from dexter_model import RobotModel
@@ -50,7 +50,7 @@ class PlannerNode(Node):
 
     def __init__(self):
         super().__init__("dexter_planner", namespace="dexter")
-        self.model = RobotModel.from_yaml(self.declare_parameter("config", "dexter").value)
+        self.model = RobotModel.from_yaml(declare_config(self))
         p = declare_all(self, planner_parameters(self.model.config))
         self.settings = PlannerSettings(
             sample_period_s=1.0 / p["sample_rate_hz"],

@@ -165,3 +165,16 @@ def test_bad_move_requests_are_refused_with_the_limit(states, client, request_fi
     response = client.call(MoveArmQ, "/dexter/move_arm_q", MoveArmQ.Request(**request_fields))
     assert not response.success
     assert message in response.message
+
+
+@pytest.mark.parametrize("param, message", [("mode:=bogus", "must be one of realtime, fast"),
+                                            ("control_rate_hz:=5000.0", "5000.0")])
+def test_bad_parameters_stop_the_driver_with_the_limit(ros, param, message):
+    import subprocess
+    import sys
+    from pathlib import Path
+
+    exe = Path(sys.executable).with_name("dexter_driver")
+    result = subprocess.run([str(exe), "--ros-args", "-p", param], capture_output=True, text=True, timeout=60)
+    assert result.returncode != 0
+    assert message in result.stdout + result.stderr
