@@ -88,7 +88,8 @@ def make_setup(mode="pd_gravity", payload=False, controller_knows_payload=None, 
     tolerances = Tolerances.from_config(c, model.joint_names)
     rate = float(c["rate_hz"])
     tracker = Tracker(model, dynamics, mode, 1.0 / rate, int(c["horizon_samples"]), tolerances,
-                      float(c["cartesian_gain_1_s"]), float(c["status_period_s"]))
+                      float(c["cartesian_gain_1_s"]), float(c["status_period_s"]),
+                      float(c["cartesian_position_gain"]))
     decimation = max(1, int(round(core.rate / rate)))
     return Setup(model, core, tracker, dynamics, mode, payload, knows, decimation, planner_settings(model))
 

@@ -90,8 +90,10 @@ controller:
   rate_hz: 250.0                  # one command per joint_states sample, Hz
   horizon_samples: 10             # samples per joint_command (10 x 4 ms rides a 40 ms stall)
   mode: pd_gravity                # pd_gravity | computed_torque | pid_only
-  cartesian_gain_1_s: 20.0        # operational-space correction gain K (0 = off), 1/s
+  cartesian_gain_1_s: 20.0        # operational-space correction: velocity gain K, 1/s
+  cartesian_position_gain: 2.0    # ... and position gain k_p (dimensionless); both 0 = off
   goal_time_tolerance_s: 2.0      # time after the planned end to meet the goal, s
+  settle_time_s: 0.1              # the goal tolerance must hold this long without a break, s
   cartesian_goal_mm: 0.02         # Cartesian moves: goal tolerance of the measured position, mm
   cartesian_goal_deg: 0.005       # ... of the measured orientation, deg
   elbow_goal_deg: 0.05            # ... of the measured elbow angle, deg

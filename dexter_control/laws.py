@@ -10,7 +10,8 @@ For Cartesian moves the reference is corrected on the measured end-effector
 pose with the kinematic control law of seed 000,
 ``qd = J+ (xd_dot + K e) + (I - J+ J) qd0``: ``xd_dot`` is already in the
 planned joint velocity and the null-space term in the plan, so the
-correction adds ``J+ K e`` (damped pseudo-inverse) to the velocity reference.
+correction adds ``J+ K e`` (damped pseudo-inverse) to the velocity reference
+and ``J+ k_p e`` to the position reference.
 """
 
 import math
@@ -45,12 +46,14 @@ def task_error(model, q_desired, q_measured):
 
 
 class OperationalSpaceCorrection:
-    """Joint-velocity correction that pulls the measured pose and elbow onto the desired ones.
+    """Joint reference correction that pulls the measured pose and elbow onto the desired ones.
 
-    The kinematic control law of seed 000 adds ``J+ K e`` to the planned joint
-    velocity. It enters the driver's servo through the velocity reference
-    (the D channel): a task-space stiffness that needs no state, so it cannot
-    wind up or leave an offset at the goal.
+    The kinematic control law of seed 000 on the measured task error ``e``:
+    the velocity reference gets ``J+ K e`` (``K`` in 1/s, the D channel of the
+    servo) and the position reference ``J+ k_p e`` (dimensionless ``k_p``: a
+    task-space stiffness added to the joint servo's). Neither has state, so
+    the correction cannot wind up or leave an offset at the goal; both vanish
+    when the measured pose is on the path.
 
     Parameters
     ----------
@@ -58,26 +61,30 @@ class OperationalSpaceCorrection:
         Robot.
     gain : float
         ``K``, 1/s.
+    position_gain : float
+        ``k_p``, dimensionless.
     damping : float
         Damping of the pseudo-inverse, in task units (m, rad).
-    max_rate : float
-        Bound on each joint's correction, rad/s.
+    max_offset : float
+        Bound on each joint's position correction, rad (the correction is a trim, not a planner).
     """
 
-    def __init__(self, model, gain, damping=1e-3, max_rate=math.radians(5.0)):
+    def __init__(self, model, gain, position_gain, damping=1e-3, max_offset=math.radians(0.5)):
         self.model = model
         self.gain = float(gain)
+        self.position_gain = float(position_gain)
         self.damping2 = float(damping) ** 2
-        self.max_rate = float(max_rate)
+        self.max_offset = float(max_offset)
 
-    def rate(self, q_desired, q_measured, free):
-        """``J+ K e`` on the ``free`` joints (rad/s, shape (n,)); the other joints get 0."""
+    def correct(self, q_desired, q_measured, free):
+        """Position and velocity corrections (rad, rad/s; shape (n,)) on the ``free`` joints."""
         error = task_error(self.model, q_desired, q_measured)
         frames = self.model.frames(q_measured)
         J = np.empty((7, self.model.n))
         J[:6] = self.model.jacobian(q_measured, frames)
         J[6] = self.model.elbow(q_measured, frames)[1]
         J = J[:, free]
-        out = np.zeros(self.model.n)
-        out[free] = J.T @ np.linalg.solve(J @ J.T + self.damping2 * np.eye(7), self.gain * error)
-        return np.clip(out, -self.max_rate, self.max_rate)
+        dq = np.zeros(self.model.n)
+        dq[free] = J.T @ np.linalg.solve(J @ J.T + self.damping2 * np.eye(7), error)
+        dq = np.clip(dq, -self.max_offset, self.max_offset)
+        return self.position_gain * dq, self.gain * dq

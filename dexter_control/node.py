@@ -29,7 +29,9 @@ def controller_parameters(config):
               low=1.0, high=1000.0),
         Param("horizon_samples", int(c["horizon_samples"]), "reference samples per joint_command", low=1, high=100),
         Param("cartesian_gain", float(c["cartesian_gain_1_s"]),
-              "operational-space correction gain of Cartesian moves, 1/s (0 = off)", low=0.0, high=100.0),
+              "operational-space correction of Cartesian moves: velocity gain K, 1/s", low=0.0, high=100.0),
+        Param("cartesian_position_gain", float(c["cartesian_position_gain"]),
+              "operational-space correction: position gain k_p, dimensionless (both 0 = off)", low=0.0, high=5.0),
         Param("payload", False, "the controller's dynamics model includes the configured payload"),
         Param("status_period", float(c["status_period_s"]), "spacing of EXECUTING reports, s of sim time",
               low=0.001, high=10.0),
@@ -46,7 +48,7 @@ class ControllerNode(Node):
         self.dynamics = DynamicsModel(self.model, payload=p["payload"])
         tolerances = Tolerances.from_config(self.model.config["controller"], self.model.joint_names)
         self.tracker = Tracker(self.model, self.dynamics, p["mode"], 1.0 / p["rate_hz"], p["horizon_samples"],
-                               tolerances, p["cartesian_gain"], p["status_period"])
+                               tolerances, p["cartesian_gain"], p["status_period"], p["cartesian_position_gain"])
         self.min_spacing_ns = int(1e9 / p["rate_hz"]) - 1000
         self.last_update_ns = None
         self.last_motion_id = 0

@@ -30,6 +30,9 @@ class Tolerances:
         Per-joint velocity below which the arm counts as settled, rad/s.
     goal_time : float
         Time allowed after the planned end to meet the goal tolerance, s.
+    settle_time : float
+        Time the goal tolerance must hold without a break before success, s
+        (an arm passing through the goal at the planned end has not arrived).
     position, orientation, elbow : float
         Cartesian moves: goal tolerances of the measured pose (m, rad) and elbow angle (rad).
     """
@@ -38,6 +41,7 @@ class Tolerances:
     path: np.ndarray
     stopped_velocity: np.ndarray
     goal_time: float
+    settle_time: float
     position: float
     orientation: float
     elbow: float
@@ -53,6 +57,7 @@ class Tolerances:
         return cls(goal=column("goal_deg"), path=column("trajectory_deg"),
                    stopped_velocity=column("stopped_velocity_deg_s"),
                    goal_time=float(controller["goal_time_tolerance_s"]),
+                   settle_time=float(controller["settle_time_s"]),
                    position=float(controller["cartesian_goal_mm"]) / 1000.0,
                    orientation=math.radians(float(controller["cartesian_goal_deg"])),
                    elbow=math.radians(float(controller["elbow_goal_deg"])))
@@ -94,6 +99,7 @@ class _Motion:
     free: np.ndarray
     trajectory: SampledTrajectory
     start_time: float = None
+    settled_since: float = None
     max_error: float = 0.0
     last_status: float = -math.inf
     errors: np.ndarray = field(default_factory=lambda: np.zeros(0))
@@ -117,19 +123,23 @@ class Tracker:
     tolerances : Tolerances
         Completion and abort criteria.
     cartesian_gain : float
-        Gain of the operational-space correction, 1/s (0 disables it).
+        Velocity gain ``K`` of the operational-space correction, 1/s.
+    cartesian_position_gain : float
+        Position gain ``k_p`` of the correction (dimensionless); both 0 disable it.
     status_period : float
         Spacing of EXECUTING reports, s of sim time.
     """
 
-    def __init__(self, model, dynamics, mode, period, horizon, tolerances, cartesian_gain, status_period=0.1):
+    def __init__(self, model, dynamics, mode, period, horizon, tolerances, cartesian_gain, status_period=0.1,
+                 cartesian_position_gain=0.0):
         self.model = model
         self.dynamics = dynamics
         self.mode = mode
         self.period = float(period)
         self.offsets = self.period * np.arange(int(horizon))
         self.tolerances = tolerances
-        self.correction = OperationalSpaceCorrection(model, cartesian_gain) if cartesian_gain > 0 else None
+        self.correction = (OperationalSpaceCorrection(model, cartesian_gain, cartesian_position_gain)
+                           if cartesian_gain > 0 or cartesian_position_gain > 0 else None)
         self.status_period = float(status_period)
         self.motion = None
         self._now = None
@@ -188,7 +198,9 @@ class Tracker:
         Q, QD, QDD = m.trajectory.sample_many(ts)
         reference = Q[0].copy()
         if m.cartesian and self.correction is not None:
-            QD = QD + self.correction.rate(reference, q, m.free)
+            offset, rate = self.correction.correct(reference, q, m.free)
+            Q, QD = Q + offset, QD + rate
+            reference = Q[0]
         errors = reference - q
         m.errors = errors
         m.max_error = max(m.max_error, float(np.abs(errors).max()))
@@ -201,8 +213,12 @@ class Tracker:
             self.motion = None
             return Command(hold=True), status
         if tau >= m.trajectory.duration:
-            done, detail = self._goal_reached(m, Q[0], q, qd)
-            if done:
+            inside, detail = self._goal_reached(m, Q[0], q, qd)
+            if not inside:
+                m.settled_since = None
+            elif m.settled_since is None:
+                m.settled_since = t
+            if inside and t - m.settled_since >= self.tolerances.settle_time - 1e-9:
                 status = self._status(SUCCEEDED, errors, f"goal reached: {detail}")
                 self.motion = None
                 return Command(hold=True, hold_position=Q[0].copy()), status

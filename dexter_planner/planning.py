@@ -147,7 +147,9 @@ def plan_joint_move(model, q_start, q_goal, velocity_ratio, profile="", settings
         return _failure(str(error))
     times = _sample_times(law.duration, settings.sample_period_s)
     Q, QD, QDD = law.sample_many(times)
-    Q[-1], QD[-1] = q_goal, 0.0
+    # The last sample is the goal at rest: the braking acceleration of the profile's final instant
+    # must not reach the controller's feed-forward (it would be handed over to the hold).
+    Q[-1], QD[-1], QDD[-1] = q_goal, 0.0, 0.0
     reason = _check_limits(model, Q, QD, QDD, vmax, amax)
     if reason:
         return _failure(reason)
