@@ -115,7 +115,7 @@ class ArmSimulation:
     def render(self, width=640, height=480):
         """RGB image (height, width, 3) of the arm from a fixed viewpoint."""
         target = (self.mount + [0.3, -0.4, 0.0]).tolist()
-        view = pybullet.computeViewMatrixFromYawPitchRoll(target, 2.2, 50.0, -25.0, 0.0, 2, physicsClientId=self.client)
+        view = pybullet.computeViewMatrixFromYawPitchRoll(target, 1.5, 50.0, -25.0, 0.0, 2, physicsClientId=self.client)
         projection = pybullet.computeProjectionMatrixFOV(60.0, width / height, 0.05, 10.0, physicsClientId=self.client)
         _, _, rgba, _, _ = pybullet.getCameraImage(width, height, view, projection,
                                                   renderer=pybullet.ER_TINY_RENDERER, physicsClientId=self.client)

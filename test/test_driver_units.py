@@ -267,3 +267,14 @@ def test_fast_pacer_with_zero_rtf_pauses_until_busy():
     calls = iter([False, False, False, True, True])
     pacer.pace(0, busy=lambda: next(calls), wait=wait)
     assert len(waits) == 3
+
+
+def test_rendered_image_shows_the_arm(model):
+    sim = ArmSimulation(model, 0.001)
+    try:
+        image = sim.render(160, 120).astype(int)
+        r, g, b = image[..., 0], image[..., 1], image[..., 2]
+        link_coloured = (r > 150) & (g > 80) & (g < 180) & (b < 80)  # the orange links of the URDF
+        assert link_coloured.sum() > 50
+    finally:
+        sim.close()
