@@ -1,7 +1,7 @@
 """Round trip of ``read_arm_q`` on the running driver against a bare rclpy service, in the same run.
 
-- driver: ``dexter_driver --ros-args -p mode:=fast`` (default ``fast_idle_rtf`` 10: the
-  servo loop holds the arm at 10x real time in the same process as the service);
+- driver: ``dexter_driver --ros-args -p mode:=fast`` (default ``fast_idle_rtf``: the
+  servo loop holds the arm at 5x real time in the same process as the service);
 - bare: a separate ``python -c`` process with a plain rclpy node serving
   ``dexter_interfaces/srv/ReadArmQ`` on ``/bench/read_arm_q`` (SingleThreadedExecutor),
   answering the same response (8 joint angles, success, a message of the same length).
@@ -76,7 +76,7 @@ def main():
     parser.add_argument("--calls", type=int, default=None, help="timed calls per server (2000)")
     parser.add_argument("--block", type=int, default=100, help="calls per alternating block (100)")
     parser.add_argument("--idle-rtf", type=float, default=None,
-                        help="driver fast_idle_rtf (default: the driver's own default, 10)")
+                        help="driver fast_idle_rtf (default: the driver's own default)")
     parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (60-70; default random)")
     args = parser.parse_args()
     calls = args.calls or (500 if args.quick else 2000)
@@ -93,7 +93,7 @@ def main():
 
     rclpy.init()
     client = _ros.Client("dexter_bench_latency")
-    print("bench_read_latency: read_arm_q round trip, driver (fast mode, fast_idle_rtf 10) vs a bare rclpy service")
+    print("bench_read_latency: read_arm_q round trip, driver (fast mode, default fast_idle_rtf) vs a bare rclpy service")
     print(_ros.machine_line())
     others = _ros.foreign_nodes(client.node)
     print(f"ROS_DOMAIN_ID {domain}, discovery LOCALHOST; {calls} calls each in alternating blocks of {block}"
@@ -101,7 +101,7 @@ def main():
     params = {"mode": "fast"}
     if args.idle_rtf is not None:
         params["fast_idle_rtf"] = args.idle_rtf
-        print(f"driver fast_idle_rtf {args.idle_rtf:g} (not the default 10)")
+        print(f"driver fast_idle_rtf {args.idle_rtf:g} (not the default)")
     driver = _ros.Child.node("dexter_driver", params)
     bare = _ros.Child.python(BARE_SERVER, "bare_read_server")
     times = {"driver": [], "bare": []}

@@ -1,5 +1,7 @@
 """Conversions between ROS messages and numpy values (REP 103 units)."""
 
+import array
+
 import numpy as np
 from scipy.spatial.transform import Rotation
 
@@ -32,3 +34,12 @@ def pose_msg_to_transform(msg):
     T[:3, :3] = Rotation.from_quat([q.x, q.y, q.z, q.w]).as_matrix()
     T[:3, 3] = [msg.position.x, msg.position.y, msg.position.z]
     return T
+
+
+def float_array(values):
+    """A numpy array as ``array.array('d')``: the fast path for float64[] message fields.
+
+    Assigning a list makes rclpy convert element by element (about 3x slower for
+    the 80-value fields of a joint command).
+    """
+    return array.array("d", np.ascontiguousarray(values, dtype=float).tobytes())

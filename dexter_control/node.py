@@ -7,7 +7,7 @@ from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
-from dexter_common.conversions import stamp_to_ns
+from dexter_common.conversions import float_array, stamp_to_ns
 from dexter_common.parameters import Param, declare_all, declare_config
 from dexter_common.runner import run_node
 from dexter_interfaces.msg import JointCommand, MotionRequest, MotionStatus, PlannedTrajectory
@@ -118,10 +118,10 @@ class ControllerNode(Node):
                     out.position = command.hold_position.tolist()
             else:
                 out.mode = JointCommand.MODE_TRACK
-                out.sample_times = command.sample_times.tolist()
-                out.position = command.position.ravel().tolist()
-                out.velocity = command.velocity.ravel().tolist()
-                out.effort = command.effort.ravel().tolist()
+                out.sample_times = float_array(command.sample_times)
+                out.position = float_array(command.position)
+                out.velocity = float_array(command.velocity)
+                out.effort = float_array(command.effort)
             self.command_pub.publish(out)
         if status is not None:
             self._publish_status(status, msg.header.stamp)

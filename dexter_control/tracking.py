@@ -227,13 +227,27 @@ class Tracker:
                                       f"planned end: {detail}; arm holding")
                 self.motion = None
                 return Command(hold=True), status
-        effort = feedforward(self.mode, self.dynamics, Q, QD, QDD)
+        effort = self._horizon_feedforward(Q, QD, QDD)
         command = Command(self.offsets.copy(), Q, QD, effort)
         status = None
         if t - m.last_status >= self.status_period - 1e-9:
             m.last_status = t
             status = self._status(EXECUTING, errors, "executing")
         return command, status
+
+    def _horizon_feedforward(self, Q, QD, QDD):
+        """Feed-forward of the horizon: exact for the first two samples (the ones the driver uses
+        until the next command) and the last; linear in between, which only matters during a stall."""
+        count = Q.shape[0]
+        if count <= 3:
+            return feedforward(self.mode, self.dynamics, Q, QD, QDD)
+        keys = [0, 1, count - 1]
+        exact = feedforward(self.mode, self.dynamics, Q[keys], QD[keys], QDD[keys])
+        weights = np.linspace(0.0, 1.0, count - 1)[:, None]
+        effort = np.empty_like(Q)
+        effort[0] = exact[0]
+        effort[1:] = exact[1] + weights * (exact[2] - exact[1])
+        return effort
 
     def _goal_reached(self, m, q_goal, q, qd):
         tol = self.tolerances

@@ -21,7 +21,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from dexter_common.conversions import ns_to_stamp, stamp_to_ns, transform_to_pose_msg
+from dexter_common.conversions import float_array, ns_to_stamp, stamp_to_ns, transform_to_pose_msg
 from dexter_common.parameters import declare_all, declare_config
 from dexter_common.runner import run_node
 from dexter_interfaces.msg import JointCommand, MotionRequest, MotionStatus
@@ -142,9 +142,9 @@ class DriverNode(Node):
             return
         stamp = ns_to_stamp(self.epoch_ns + m.stamp_ns, self._state_msg.header.stamp)
         msg = self._state_msg
-        msg.position = m.position.tolist()
-        msg.velocity = m.velocity.tolist()
-        msg.effort = m.effort.tolist()
+        msg.position = float_array(m.position)
+        msg.velocity = float_array(m.velocity)
+        msg.effort = float_array(m.effort)
         self.joint_state_pub.publish(msg)
         pose = self._pose_msg
         pose.header.stamp = stamp

@@ -8,7 +8,6 @@ import numpy as np
 from builtin_interfaces.msg import Duration
 from rclpy.node import Node
 from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-from sensor_msgs.msg import JointState
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from dexter_common.conversions import pose_msg_to_transform
@@ -60,28 +59,24 @@ class PlannerNode(Node):
             max_joint_step_rad=math.radians(p["max_joint_step_deg"]),
         )
         self.ik = IKSolver(self.model)
-        self.latest_state = None
         self.trajectory_pub = self.create_publisher(PlannedTrajectory, "planned_trajectory", RELIABLE)
         self.status_pub = self.create_publisher(MotionStatus, "motion_status", RELIABLE)
         self.create_subscription(MotionRequest, "motion_request", self._on_request, RELIABLE)
-        self.create_subscription(JointState, "joint_states", self._on_state, 1)
         self.get_logger().info("Dexter planner up")
 
-    def _on_state(self, msg):
-        self.latest_state = msg
-
     def _start_position(self, request):
+        # The driver puts the measured (encoder) state in every request: planning starts from it, and
+        # the planner needs no joint_states subscription of its own (250 messages per simulated second).
         if len(request.start_position) == self.model.n:
             return np.asarray(request.start_position, dtype=float)
-        if self.latest_state is not None:
-            return np.asarray(self.latest_state.position, dtype=float)
         return None
 
     def plan(self, request):
         """Plan one request; returns a :class:`~dexter_planner.planning.Plan`."""
         q_start = self._start_position(request)
         if q_start is None:
-            return Plan(False, "no start position: the request has none and no joint_states were received")
+            return Plan(False, f"start_position needs {self.model.n} values (the measured joint positions), "
+                               f"got {len(request.start_position)}")
         if request.type == MotionRequest.TYPE_JOINT:
             if len(request.goal_position) != self.model.n:
                 return Plan(False, f"goal_position needs {self.model.n} values, got {len(request.goal_position)}")
