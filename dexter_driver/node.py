@@ -14,7 +14,9 @@ import time
 import numpy as np
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped
+import rclpy
 from rclpy.callback_groups import ReentrantCallbackGroup
+from rclpy.executors import SingleThreadedExecutor
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy
 from rosgraph_msgs.msg import Clock
@@ -69,7 +71,6 @@ class DriverNode(Node):
         # The move services await the motion's end: every callback shares a reentrant group so that
         # statuses and commands are still handled while a move is awaited (one executor thread).
         group = ReentrantCallbackGroup()
-        self.create_subscription(JointCommand, "joint_command", self._on_command, RELIABLE, callback_group=group)
         self.create_subscription(MotionStatus, "motion_status", self._on_status, RELIABLE, callback_group=group)
         self.create_service(ReadArmQ, "read_arm_q", self._read_arm_q, callback_group=group)
         self.create_service(ReadArmC, "read_arm_c", self._read_arm_c, callback_group=group)
@@ -83,7 +84,13 @@ class DriverNode(Node):
         self._state_msg = JointState(name=list(self.model.joint_names))
         self._pose_msg = PoseStamped()
         self._pose_msg.header.frame_id = "base_link"
-        self._command_cv = threading.Condition()
+        # joint_command is taken by the servo loop thread itself, from a node of its own with its own
+        # executor: no hand-over to the executor thread between a state and the command answering it.
+        self._servo_node = rclpy.create_node("dexter_driver_servo", namespace=self.get_namespace(),
+                                             context=self.context)
+        self._servo_node.create_subscription(JointCommand, "joint_command", self._on_command, RELIABLE)
+        self._servo_executor = SingleThreadedExecutor(context=self.context)
+        self._servo_executor.add_node(self._servo_node)
         self._last_command_ns = -1
         self._running = True
         self.loop_cpu_s = 0.0
@@ -112,6 +119,7 @@ class DriverNode(Node):
             self.pacer.pace(core.steps, busy=self._busy_or_closing, wait=self.book.wait_for_change)
             measurement = core.step()
             if (core.steps - 1) % self.decimation == 0:
+                self._servo_executor.spin_once(timeout_sec=0.0)  # commands that arrived meanwhile
                 self._publish_state(measurement)
                 # CPU time of the loop thread: physics + PID + publishing, without the waits below.
                 now = time.thread_time()
@@ -132,9 +140,12 @@ class DriverNode(Node):
             return
         # The controller answers this state (the first one at or after the request when a motion starts).
         wanted = self.epoch_ns + m.stamp_ns
-        with self._command_cv:
-            self._command_cv.wait_for(lambda: self._last_command_ns >= wanted or not self.book.lockstep_active(),
-                                      timeout=self.p["lockstep_timeout"])
+        deadline = time.monotonic() + self.p["lockstep_timeout"]
+        while self._running and self._last_command_ns < wanted and self.book.lockstep_active():
+            remaining = deadline - time.monotonic()
+            if remaining <= 0.0:
+                break
+            self._servo_executor.spin_once(timeout_sec=min(remaining, 0.01))
 
     def _publish_state(self, m):
         if not self.context.ok():
@@ -168,9 +179,7 @@ class DriverNode(Node):
             if reason:
                 self.get_logger().warning(f"joint_command refused: {reason}", throttle_duration_sec=1.0)
                 self.core.hold()
-        with self._command_cv:
-            self._last_command_ns = max(self._last_command_ns, stamp_to_ns(msg.stamp))
-            self._command_cv.notify_all()
+        self._last_command_ns = max(self._last_command_ns, stamp_to_ns(msg.stamp))
 
     def _on_status(self, msg):
         record = self.book.update(msg)
@@ -179,8 +188,6 @@ class DriverNode(Node):
                 self.core.finish()
             elif msg.state in (MotionStatus.ABORTED, MotionStatus.PREEMPTED):
                 self.core.hold()
-        with self._command_cv:
-            self._command_cv.notify_all()
 
     # --- read services --------------------------------------------------------
 
@@ -283,8 +290,6 @@ class DriverNode(Node):
         expired = self.book.expire(now, self.core.stats.watchdog_trips, self.p["response_timeout"])
         if expired:
             self.core.hold()
-        with self._command_cv:
-            self._command_cv.notify_all()
 
     def _publish_diagnostics(self):
         now, steps, cpu = time.monotonic(), self.core.steps, self.loop_cpu_s
@@ -318,9 +323,9 @@ class DriverNode(Node):
         """Stop the loop thread and release the simulation."""
         self._running = False
         self.book.wake()
-        with self._command_cv:
-            self._command_cv.notify_all()
         self._thread.join(timeout=2.0)
+        self._servo_executor.shutdown()
+        self._servo_node.destroy_node()
         self.core.close()
 
 
