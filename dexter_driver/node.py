@@ -88,7 +88,8 @@ class DriverNode(Node):
         # executor: no hand-over to the executor thread between a state and the command answering it.
         self._servo_node = rclpy.create_node("dexter_driver_servo", namespace=self.get_namespace(),
                                              context=self.context)
-        self._servo_node.create_subscription(JointCommand, "joint_command", self._on_command, RELIABLE)
+        self._command_sub = self._servo_node.create_subscription(JointCommand, "joint_command", self._on_command,
+                                                                 RELIABLE)
         self._servo_executor = SingleThreadedExecutor(context=self.context)
         self._servo_executor.add_node(self._servo_node)
         self._last_command_ns = -1
@@ -119,7 +120,7 @@ class DriverNode(Node):
             self.pacer.pace(core.steps, busy=self._busy_or_closing, wait=self.book.wait_for_change)
             measurement = core.step()
             if (core.steps - 1) % self.decimation == 0:
-                self._servo_executor.spin_once(timeout_sec=0.0)  # commands that arrived meanwhile
+                self._take_commands()
                 self._publish_state(measurement)
                 # CPU time of the loop thread: physics + PID + publishing, without the waits below.
                 now = time.thread_time()
@@ -127,6 +128,16 @@ class DriverNode(Node):
                 if self.fast:
                     self._lockstep(measurement)
                 cpu_started = time.thread_time()
+
+    def _take_commands(self):
+        """Apply every joint_command that arrived since the last look (a cheap take, no wait set)."""
+        sub = self._command_sub
+        while True:
+            with sub.handle:
+                taken = sub.handle.take_message(sub.msg_type, sub.raw)
+            if taken is None:
+                return
+            self._on_command(taken[0])
 
     def _busy_or_closing(self):
         return self.book.busy() or not self._running
