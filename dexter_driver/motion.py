@@ -136,6 +136,18 @@ class MotionBook:
                 record.state = status.state
             return record
 
+    def accept(self, motion_id, message):
+        """Mark the pending motion accepted without its ACCEPTED status (e.g. its first command arrived
+        first, from a controller whose status publisher the driver has not matched yet)."""
+        with self._cv:
+            record = self._current
+            if record is None or record.motion_id != motion_id or record.state != -1:
+                return
+            record.state = MotionStatus.ACCEPTED
+            record.message = message
+            record.accepted.set_result(True)
+            self._cv.notify_all()
+
     def stop(self, message):
         """End the current motion as stopped; returns its id, or None."""
         with self._cv:

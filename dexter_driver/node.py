@@ -147,6 +147,7 @@ class DriverNode(Node):
         give_up = time.monotonic() + 2.0 * self.p["response_timeout"]
         while self._running and self.book.has_pending() and time.monotonic() < give_up:
             self.book.wait_for_change(0.01)
+            self._take_commands()
         if not self.book.lockstep_active():
             return
         # The controller answers this state (the first one at or after the request when a motion starts).
@@ -181,6 +182,8 @@ class DriverNode(Node):
         # Commands of the running motion are followed; motion id 0 is a direct servo command,
         # accepted only while no motion runs. Anything else is a stale command: ignored.
         if msg.motion_id == self.book.active_id():
+            if msg.motion_id != 0:
+                self.book.accept(msg.motion_id, "accepted by the controller (its first command arrived)")
             stamp_ns = stamp_to_ns(msg.stamp) - self.epoch_ns
             if msg.mode == JointCommand.MODE_HOLD:
                 reason = self.core.hold(np.asarray(msg.position) if len(msg.position) == self.model.n else None)
