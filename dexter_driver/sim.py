@@ -91,10 +91,6 @@ class ArmSimulation:
         return np.array(pybullet.calculateInverseDynamics(self.body, list(map(float, q)), zeros, zeros,
                                                           physicsClientId=self.client))
 
-    def mass_matrix(self, q):
-        """Joint-space inertia matrix B(q), kg m^2."""
-        return np.array(pybullet.calculateMassMatrix(self.body, list(map(float, q)), physicsClientId=self.client))
-
     def frame_poses(self):
         """Poses of DH frames 1..n and of the end effector in the base frame.
 

@@ -10,7 +10,7 @@ import numpy as np
 
 from .config import load_config
 from .elbow import elbow_geometry
-from .pose import pose_to_transform, transform_to_pose
+from .pose import transform_to_pose
 
 REVOLUTE = "revolute"
 PRISMATIC = "prismatic"
@@ -277,10 +277,6 @@ class RobotModel:
     def pose(self, q):
         """Dexter pose ``[x y z phi theta psi]`` (mm, deg) of the end effector."""
         return transform_to_pose(self.fk(q))
-
-    def pose_transform(self, p):
-        """Transform (m) of a Dexter pose (mm, deg)."""
-        return pose_to_transform(p)
 
     def within_limits(self, q, tol=0.0):
         """True when every joint is within its position limits (plus ``tol``)."""
