@@ -44,8 +44,13 @@ def test_missing_controller_is_named_and_nothing_moves(ros, client):
     try:
         wait_ready(client, controller=False)
         before = read_q(client)
-        response = move_q(client, HOME_DEG + [10.0, 0, 0, 0, 0, 0, 0, 0], discovery_timeout=0.0)
-        assert not response.success and "controller not running" in response.message
+        deadline = time.monotonic() + 10.0
+        while True:  # until the driver has discovered the planner (wall-clock discovery)
+            response = move_q(client, HOME_DEG + [10.0, 0, 0, 0, 0, 0, 0, 0], discovery_timeout=0.0)
+            if "planner not running" not in response.message or time.monotonic() > deadline:
+                break
+            time.sleep(0.2)
+        assert not response.success and "controller not running" in response.message, response.message
         np.testing.assert_allclose(read_q(client), before, atol=0.005)
     finally:
         suite.stop()
@@ -69,8 +74,8 @@ def test_a_killed_controller_makes_the_arm_hold_and_a_restarted_one_resumes(ros,
         # The arm brakes to the position measured when the watchdog fired, then holds it.
         wait_until(lambda: stamp_s(states[-1]) > killed + 2.0, 60, what="2 s of sim time after the kill")
         late = np.array([m.position for m in states if stamp_s(m) > killed + 1.0])
-        assert len(late) > 100
-        assert np.degrees(np.ptp(late, axis=0)).max() < 0.01
+        assert len(late) > 100, f"{len(late)} states in the last second"
+        assert np.degrees(np.ptp(late, axis=0)).max() < 0.01, np.degrees(np.ptp(late, axis=0))
         assert time.monotonic() > killed_at
         def controller_endpoints():
             return {bytes(info.endpoint_gid) for info in
@@ -79,7 +84,12 @@ def test_a_killed_controller_makes_the_arm_hold_and_a_restarted_one_resumes(ros,
         stale = controller_endpoints()
         suite.nodes["controller"] = NodeProcess("dexter_controller")
         wait_until(lambda: controller_endpoints() - stale, 30, what="the restarted controller to be discovered")
-        response = move_q(client, HOME_DEG)
+        # A new DDS participant can take a few seconds of wall time to match every endpoint of the
+        # running nodes (discovery), longer than the 2 s answer budget of one request: ask again.
+        for _ in range(10):
+            response = move_q(client, HOME_DEG)
+            if "no answer" not in response.message:
+                break
         assert response.success, response.message
     finally:
         suite.stop()
