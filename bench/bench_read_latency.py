@@ -1,7 +1,7 @@
 """Round trip of ``read_arm_q`` on the running driver against a bare rclpy service, in the same run.
 
-- driver: ``dexter_driver --ros-args -p mode:=fast`` (default ``fast_idle_rtf``: the
-  servo loop holds the arm at 5x real time in the same process as the service);
+- driver: ``dexter_driver --ros-args -p mode:=realtime`` (the default: the servo loop holds the
+  arm at 1 kHz in the same process as the service; ``--mode fast`` runs it at ``fast_idle_rtf``);
 - bare: a separate ``python -c`` process with a plain rclpy node serving
   ``dexter_interfaces/srv/ReadArmQ`` on ``/bench/read_arm_q`` (SingleThreadedExecutor),
   answering the same response (8 joint angles, success, a message of the same length).
@@ -75,6 +75,8 @@ def main():
     parser.add_argument("--quick", action="store_true", help="shorter run (500 calls each)")
     parser.add_argument("--calls", type=int, default=None, help="timed calls per server (2000)")
     parser.add_argument("--block", type=int, default=100, help="calls per alternating block (100)")
+    parser.add_argument("--mode", choices=("realtime", "fast"), default="realtime",
+                        help="driver mode (default realtime, the driver's own default)")
     parser.add_argument("--idle-rtf", type=float, default=None,
                         help="driver fast_idle_rtf (default: the driver's own default)")
     parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (60-70; default random)")
@@ -93,12 +95,12 @@ def main():
 
     rclpy.init()
     client = _ros.Client("dexter_bench_latency")
-    print("bench_read_latency: read_arm_q round trip, driver (fast mode, default fast_idle_rtf) vs a bare rclpy service")
+    print(f"bench_read_latency: read_arm_q round trip, driver ({args.mode} mode) vs a bare rclpy service")
     print(_ros.machine_line())
     others = _ros.foreign_nodes(client.node)
     print(f"ROS_DOMAIN_ID {domain}, discovery LOCALHOST; {calls} calls each in alternating blocks of {block}"
           + (f"; WARNING other nodes in the domain: {others}" if others else ""))
-    params = {"mode": "fast"}
+    params = {"mode": args.mode}
     if args.idle_rtf is not None:
         params["fast_idle_rtf"] = args.idle_rtf
         print(f"driver fast_idle_rtf {args.idle_rtf:g} (not the default)")
