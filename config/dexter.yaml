@@ -83,6 +83,12 @@ driver:
     J6: {kp_nm_per_rad: 16.2,   ki_nm_per_rad_s: 162.0,   kd_nm_s_per_rad: 0.54,  setpoint_weight: 0.5, integral_limit_nm: 5.0}    # p 30, B 0.006
     J7: {kp_nm_per_rad: 16.2,   ki_nm_per_rad_s: 162.0,   kd_nm_s_per_rad: 0.54,  setpoint_weight: 0.5, integral_limit_nm: 5.0}    # p 30, B 0.006
 
+# Planner.
+planner:
+  default_profile: trapezoidal    # joint time law when a request names none: trapezoidal | quintic
+  sample_rate_hz: 100.0           # trajectory samples and IK along Cartesian paths, Hz
+  max_joint_step_deg: 3.0         # largest joint change between two IK samples of a Cartesian path, deg
+
 # Controller (trajectory tracking). Constraints per joint, in the manner of
 # joint_trajectory_controller: goal tolerance of joint moves, largest tracking
 # error during a motion (more aborts), velocity below which the arm is settled.

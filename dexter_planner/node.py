@@ -24,16 +24,17 @@ RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=
 
 def planner_parameters(config):
     """Parameter specifications of ``dexter_planner``."""
-    limits = config["limits"]
+    limits, planner = config["limits"], config["planner"]
     return [
-        Param("sample_rate_hz", 100.0, "rate of the trajectory samples and of the IK along Cartesian paths, Hz",
-              low=10.0, high=1000.0),
-        Param("default_profile", "trapezoidal", "joint time law when a request names none", choices=PROFILES),
+        Param("sample_rate_hz", float(planner["sample_rate_hz"]),
+              "rate of the trajectory samples and of the IK along Cartesian paths, Hz", low=10.0, high=1000.0),
+        Param("default_profile", planner["default_profile"], "joint time law when a request names none",
+              choices=PROFILES),
         Param("max_cartesian_speed_m_s", float(limits["max_cartesian_speed_m_s"]),
               "end-effector speed at velocity ratio 1, m/s", low=0.001, high=2.0),
         Param("max_angular_speed_deg_s", float(limits["max_angular_speed_deg_s"]),
               "end-effector (and elbow) angular speed at velocity ratio 1, deg/s", low=0.1, high=360.0),
-        Param("max_joint_step_deg", 3.0,
+        Param("max_joint_step_deg", float(planner["max_joint_step_deg"]),
               "largest joint change between two IK samples of a Cartesian path before the plan is refused, deg",
               low=0.01, high=90.0),
     ]

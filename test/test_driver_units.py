@@ -278,3 +278,36 @@ def test_rendered_image_shows_the_arm(model):
         assert link_coloured.sum() > 50
     finally:
         sim.close()
+
+
+def test_gravity_compensation_inside_the_driver_holds_home(model):
+    core = DriverCore(model, gravity_compensation=True)
+    try:
+        for _ in range(2000):
+            m = core.step()
+        assert np.abs(np.degrees(m.position - model.home)).max() < 0.05
+    finally:
+        core.close()
+
+
+def test_a_command_stall_shorter_than_the_horizon_is_ridden_through(model):
+    """Commands every 4 ms with a 40 ms horizon; one 36 ms gap (a stall) does not trip the watchdog."""
+    core = DriverCore(model, command_timeout=0.02)
+    try:
+        q0 = core.measurement().position.copy()
+        offsets = 0.004 * np.arange(10)
+        skipped = set(range(10, 19))  # nine controller periods without a command
+        for period in range(60):
+            t = core.time
+            ramp = np.tile(q0, (10, 1))
+            ramp[:, 3] += 0.2 * (t + offsets)
+            vel = np.zeros_like(ramp)
+            vel[:, 3] = 0.2
+            if period not in skipped:
+                assert core.command(t, offsets, ramp.ravel(), vel.ravel(), np.zeros(ramp.size)) == ""
+            for _ in range(4):
+                core.step()
+        assert core.stats.watchdog_trips == 0 and core.tracking
+        assert core.measurement().position[3] == pytest.approx(q0[3] + 0.2 * core.time, abs=np.radians(0.1))
+    finally:
+        core.close()
