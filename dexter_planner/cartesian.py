@@ -21,7 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .trajectory import (QUINTIC_PEAK_ACCELERATION, QUINTIC_PEAK_VELOCITY,
+from .trajectory import (QUINTIC_PEAK_ACCELERATION, QUINTIC_PEAK_VELOCITY, checked_duration,
                          quintic_law)
 
 __all__ = ["CartesianSample", "CartesianLine", "axis_angle_matrix"]
@@ -211,19 +211,7 @@ class CartesianLine:
         if amax_ang is not None:
             terms.append(math.sqrt(QUINTIC_PEAK_ACCELERATION * self.angle / amax_ang))
         self.min_duration = max(terms)
-        if duration is None:
-            self.duration = self.min_duration
-        else:
-            try:
-                self.duration = float(duration)
-            except (TypeError, ValueError):
-                raise ValueError(f"duration must be a number, got {duration!r}") from None
-            if not (math.isfinite(self.duration) and self.duration >= 0.0):
-                raise ValueError(f"duration must be finite and >= 0, got {duration}")
-            if self.duration < self.min_duration * (1.0 - 1e-12):
-                raise ValueError(
-                    f"duration {self.duration:.6g} s is shorter than the minimum "
-                    f"{self.min_duration:.6g} s allowed by the speed/acceleration limits")
+        self.duration = checked_duration(duration, self.min_duration, "the speed/acceleration limits")
 
     def _law(self, ts):
         """Path parameter and its time rates at times ``ts`` (shape (m,))."""

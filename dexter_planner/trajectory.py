@@ -94,6 +94,19 @@ def _positive_scalar(x, name, allow_zero=False):
     return v
 
 
+def checked_duration(duration, minimum, limits="vmax/amax"):
+    """``duration`` (s) validated against the minimum the limits allow; ``None`` gives the minimum.
+
+    A relative slack of 1e-12 lets a computed minimum be passed back.
+    """
+    if duration is None:
+        return minimum
+    value = _positive_scalar(duration, "duration", allow_zero=True)
+    if value < minimum * (1.0 - 1e-12):
+        raise ValueError(f"duration {value:.6g} s is shorter than the minimum {minimum:.6g} s allowed by {limits}")
+    return value
+
+
 def _knot_times(times):
     """Validate strictly increasing knot times; return them shifted to 0."""
     t = _vector(times, "times")
@@ -481,15 +494,7 @@ class Quintic(Trajectory):
         self.q_goal = _vector(q1, "q1", self.n)
         self.delta = self.q_goal - self.q_start
         self.min_duration = quintic_min_time(self.delta, vmax, amax)
-        if duration is None:
-            self.duration = self.min_duration
-        else:
-            self.duration = _positive_scalar(duration, "duration", allow_zero=True)
-            # a relative slack so that passing back a computed minimum works
-            if self.duration < self.min_duration * (1.0 - 1e-12):
-                raise ValueError(
-                    f"duration {self.duration:.6g} s is shorter than the minimum "
-                    f"{self.min_duration:.6g} s allowed by vmax/amax")
+        self.duration = checked_duration(duration, self.min_duration)
 
     def _evaluate(self, ts):
         T = self.duration
