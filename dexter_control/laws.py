@@ -18,7 +18,7 @@ import math
 
 import numpy as np
 
-from dexter_model.pose import rotation_error
+from dexter_model.pose import rotation_error, wrap_angle
 
 MODES = ("pd_gravity", "computed_torque", "pid_only")
 
@@ -41,7 +41,7 @@ def task_error(model, q_desired, q_measured):
     e[:3] = T_d[:3, 3] - T[:3, 3]
     e[3:6] = rotation_error(T_d[:3, :3], T[:3, :3])
     delta = model.elbow_angle(q_desired) - model.elbow_angle(q_measured)
-    e[6] = (delta + math.pi) % (2.0 * math.pi) - math.pi
+    e[6] = wrap_angle(delta)
     return e
 
 

@@ -60,13 +60,15 @@ def matrix_to_zyz(R):
     else:
         # R = Rz(phi) Ry(pi) Rz(psi) = Rz(phi - psi) Ry(pi): psi = 0.
         phi, theta, psi = np.arctan2(-R[0, 1], R[1, 1]), np.pi, 0.0
-    return np.array([_wrap(phi), theta, _wrap(psi)])
+    return np.array([wrap_angle(phi), theta, wrap_angle(psi)])
 
 
-def _wrap(angle):
-    """Wrap an angle to (-pi, pi]."""
-    wrapped = (angle + np.pi) % (2.0 * np.pi) - np.pi
-    return np.pi if wrapped == -np.pi else wrapped
+def wrap_angle(angle):
+    """Wrap an angle (rad) to (-pi, pi]."""
+    wrapped = math.fmod(angle + math.pi, 2.0 * math.pi)
+    if wrapped <= 0.0:
+        wrapped += 2.0 * math.pi
+    return wrapped - math.pi
 
 
 def transform_to_pose(T):

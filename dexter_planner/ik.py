@@ -107,7 +107,7 @@ from dataclasses import dataclass, field
 import numpy as np
 
 from dexter_model.kernel import FusedKernel
-from dexter_model.pose import pose_to_transform
+from dexter_model.pose import pose_to_transform, wrap_angle
 
 __all__ = [
     "REASON_UNREACHABLE",
@@ -141,14 +141,6 @@ try:
 except Exception:  # pragma: no cover - other numpy layouts
     _solve_vector = np.linalg.solve
 _TWO_PI = 2.0 * math.pi
-
-
-def wrap_angle(angle):
-    """Wrap an angle (rad) to (-pi, pi]."""
-    wrapped = math.fmod(angle + _PI, _TWO_PI)
-    if wrapped <= 0.0:
-        wrapped += _TWO_PI
-    return wrapped - _PI
 
 
 @dataclass

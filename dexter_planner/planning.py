@@ -11,7 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dexter_model.pose import rotation_error
+from dexter_model.pose import rotation_error, wrap_angle
 
 from .cartesian import CartesianLine
 from .trajectory import QUINTIC_PEAK_VELOCITY, Quintic, Trapezoidal, scaled_limits, time_scale_factor
@@ -156,10 +156,6 @@ def plan_joint_move(model, q_start, q_goal, velocity_ratio, profile="", settings
     return Plan(True, "", times, Q, QD, QDD, summary=f"{profile} joint move of {law.duration:.3f} s")
 
 
-def _wrap(angle):
-    return (angle + math.pi) % (2.0 * math.pi) - math.pi
-
-
 def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, j0_goal=None, settings=None):
     """Straight line of the end effector (axis-angle orientation, quintic law), IK at every sample.
 
@@ -196,7 +192,7 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
         return _failure(f"goal pose cannot be reached: {goal.reason}")
     T_start = model.fk(q_start)
     elbow_start = model.elbow_angle(q_start)
-    elbow_delta = _wrap(elbow_goal - elbow_start)
+    elbow_delta = wrap_angle(elbow_goal - elbow_start)
     j0_delta = 0.0 if j0_goal is None else j0_goal - q_start[0]
     vlin = settings.max_cartesian_speed_m_s * velocity_ratio
     vang = settings.max_angular_speed_rad_s * velocity_ratio
@@ -253,7 +249,7 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
     T_end = model.fk(Q[-1])
     position_error = 1000.0 * np.linalg.norm(T_end[:3, 3] - T_goal[:3, 3])
     orientation_error = math.degrees(np.linalg.norm(rotation_error(T_goal[:3, :3], T_end[:3, :3])))
-    elbow_error = math.degrees(abs(_wrap(model.elbow_angle(Q[-1]) - elbow_goal)))
+    elbow_error = math.degrees(abs(wrap_angle(model.elbow_angle(Q[-1]) - elbow_goal)))
     if (position_error > settings.final_position_tolerance_mm
             or orientation_error > settings.final_orientation_tolerance_deg
             or elbow_error > settings.final_elbow_tolerance_deg):
