@@ -73,6 +73,7 @@ class DriverCore:
         self.n = model.n
         self.rate = float(control_rate_hz)
         self.period = 1.0 / self.rate
+        self._integer_rate = int(self.rate) if self.rate.is_integer() else 0
         self.command_timeout = float(command_timeout)
         self.gravity_compensation = bool(gravity_compensation)
         self.sim = ArmSimulation(model, self.period, payload=payload, gui=gui)
@@ -119,10 +120,11 @@ class DriverCore:
         return self._steps / self.rate
 
     def stamp_ns(self, steps=None):
-        """Simulated time of a step count in integer nanoseconds."""
+        """Simulated time of a step count in integer nanoseconds (exact for integer rates)."""
         steps = self._steps if steps is None else steps
-        return (steps * 1_000_000_000) // int(round(self.rate)) if float(self.rate).is_integer() else int(
-            round(steps * 1e9 / self.rate))
+        if self._integer_rate:
+            return (steps * 1_000_000_000) // self._integer_rate
+        return int(round(steps * 1e9 / self.rate))
 
     # --- commands (any thread) ------------------------------------------------
 
