@@ -233,18 +233,6 @@ def pct(values, q):
     return float(np.percentile(values, q)) if values.size else float("nan")
 
 
-def table(headers, rows, aligns=None):
-    """A plain-text table (list of lines joined)."""
-    cells = [[str(h) for h in headers]] + [[str(c) for c in row] for row in rows]
-    widths = [max(len(r[i]) for r in cells) for i in range(len(headers))]
-    aligns = aligns or ["<"] + [">"] * (len(headers) - 1)
-    def line(r):
-        return "  ".join(f"{c:{a}{w}}" for c, a, w in zip(r, aligns, widths))
-    out = [line(cells[0]), "  ".join("-" * w for w in widths)]
-    out += [line(r) for r in cells[1:]]
-    return "\n".join(out)
-
-
 def machine_line():
     import platform
 

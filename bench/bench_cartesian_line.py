@@ -49,22 +49,11 @@ from dexter_planner.cartesian import CartesianLine  # noqa: E402
 from dexter_planner.ik import IKSolver  # noqa: E402
 from dexter_planner.planning import PlannerSettings, plan_cartesian_move  # noqa: E402
 from dexter_planner.trajectory import SampledTrajectory  # noqa: E402
+from _report import segment_distance, table  # noqa: E402
 
 LINE_TARGET_MM = 0.05
 ORIENT_TARGET_DEG = 0.01
 MIN_OFFSET_M = 0.020
-
-
-def table(headers, rows, aligns=None):
-    """Plain-text table; ``aligns`` is a string of 'l'/'r' per column (default: first left)."""
-    aligns = aligns or "l" + "r" * (len(headers) - 1)
-    cells = [[str(c) for c in r] for r in rows]
-    widths = [max(len(h), *(len(r[i]) for r in cells)) if cells else len(h) for i, h in enumerate(headers)]
-
-    def fmt(r):
-        return "  ".join(c.ljust(w) if a == "l" else c.rjust(w) for c, w, a in zip(r, widths, aligns))
-
-    return "\n".join([fmt(headers), "  ".join("-" * w for w in widths)] + [fmt(r) for r in cells])
 
 
 def settings_for(model):
@@ -79,15 +68,6 @@ def settings_for(model):
 def unit(rng):
     v = rng.normal(size=3)
     return v / np.linalg.norm(v)
-
-
-def segment_distance(points, a, b):
-    d = b - a
-    L2 = float(d @ d)
-    if L2 == 0.0:
-        return np.linalg.norm(points - a, axis=1)
-    s = np.clip((points - a) @ d / L2, 0.0, 1.0)
-    return np.linalg.norm(points - (a + s[:, None] * d), axis=1)
 
 
 def reason_category(reason):

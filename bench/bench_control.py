@@ -48,6 +48,7 @@ sys.path.insert(0, str(HERE.parent))
 
 import closed_loop as cl  # noqa: E402
 from dexter_model.pose import rotation_error  # noqa: E402
+from _report import segment_distance, table  # noqa: E402
 
 FINAL_TARGET_MM = 0.05
 REPEAT_TARGET_MM = 0.02
@@ -90,20 +91,6 @@ REPEAT_TARGET = [20, 25, 50, 30, 45, -20, 35, 10]
 REPEAT_FROM = ([-10, 10, 70, -20, 60, 15, 50, -15], [35, 40, 30, 45, 30, -40, 20, 30])
 
 
-def table(headers, rows, aligns=None):
-    """Plain-text table; ``aligns`` is a string of 'l'/'r' per column (default: first left)."""
-    aligns = aligns or "l" + "r" * (len(headers) - 1)
-    cells = [[str(c) for c in r] for r in rows]
-    widths = [max(len(h), *(len(r[i]) for r in cells)) if cells else len(h) for i, h in enumerate(headers)]
-
-    def fmt(r):
-        return "  ".join(c.ljust(w) if a == "l" else c.rjust(w) for c, w, a in zip(r, widths, aligns))
-
-    out = [fmt(headers), "  ".join("-" * w for w in widths)]
-    out += [fmt(r) for r in cells]
-    return "\n".join(out)
-
-
 def goal_transform(T_home, offset_mm, rotvec_deg):
     from scipy.spatial.transform import Rotation
 
@@ -111,16 +98,6 @@ def goal_transform(T_home, offset_mm, rotvec_deg):
     T[:3, 3] += np.asarray(offset_mm, dtype=float) / 1000.0
     T[:3, :3] = Rotation.from_rotvec(np.radians(rotvec_deg)).as_matrix() @ T_home[:3, :3]
     return T
-
-
-def segment_distance(points, a, b):
-    """Distance of each point (k, 3) from the segment a-b."""
-    d = b - a
-    L2 = float(d @ d)
-    if L2 == 0.0:
-        return np.linalg.norm(points - a, axis=1)
-    s = np.clip((points - a) @ d / L2, 0.0, 1.0)
-    return np.linalg.norm(points - (a + s[:, None] * d), axis=1)
 
 
 # --- worker side -----------------------------------------------------------------

@@ -36,6 +36,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _ros  # noqa: E402  (sets sys.path to the repository root)
 
 import numpy as np  # noqa: E402
+from _report import table  # noqa: E402
 
 TARGET_US = 50.0
 
@@ -188,13 +189,13 @@ def main():
         c, w = stats_us(cpu), stats_us(wall)
         rows.append([f"{rate:.0f} Hz", f"{c[0]:.1f}", f"{c[1]:.1f}", f"{c[2]:.1f}", f"{w[0]:.1f}", f"{w[1]:.1f}",
                      f"{w[2]:.1f}"])
-    print(_ros.table(["rate", "CPU p50 us", "CPU p99 us", "CPU mean us", "wall p50 us", "wall p99 us",
+    print(table(["rate", "CPU p50 us", "CPU p99 us", "CPU mean us", "wall p50 us", "wall p99 us",
                       "wall mean us"], rows))
     print("\n   breakdown (each part timed in its own loop, thread CPU median us)")
     names = list(breakdown[rates[0]])
     rows = [[n] + [f"{breakdown[r][n]:.1f}" for r in rates] for n in names]
     rows.append(["sum of parts"] + [f"{sum(breakdown[r].values()):.1f}" for r in rates])
-    print(_ros.table(["part"] + [f"{r:.0f} Hz" for r in rates], rows))
+    print(table(["part"] + [f"{r:.0f} Hz" for r in rates], rows))
 
     print("\n2. DriverNode._publish_state (JointState + PoseStamped + Clock + model.fk), no subscriber, per call")
     rows = []
@@ -205,7 +206,7 @@ def main():
         dec = res["decimation"]
         rows.append([f"{rate:.0f} Hz", f"1/{dec}", f"{c[0]:.1f}", f"{c[1]:.1f}", f"{w[0]:.1f}", f"{fk[0]:.1f}",
                      f"{c[0] / dec:.1f}"])
-    print(_ros.table(["rate", "every", "CPU p50 us", "CPU p99 us", "wall p50 us", "of which fk p50 us",
+    print(table(["rate", "every", "CPU p50 us", "CPU p99 us", "wall p50 us", "of which fk p50 us",
                       "amortised us/cycle"], rows))
 
     print("\n3. Real DriverNode, mode fast, fast_idle_rtf -1 (unpaced): loop_cpu_s / core.steps per 1-s window")
@@ -225,7 +226,7 @@ def main():
         summary.append((rate, med))
         if res["foreign"]:
             print(f"   note: other nodes seen in domain {domain}: {res['foreign']}")
-    print(_ros.table(["rate", "windows", "us/cycle median", "min", "max", "steps/s", "RTF",
+    print(table(["rate", "windows", "us/cycle median", "min", "max", "steps/s", "RTF",
                       "process CPU us/cycle", "core p50 + publish/N"], rows))
     print("   (us/cycle = CPU of the loop thread per step incl. amortised publishing; process CPU includes the"
           " executor thread and DDS threads)")

@@ -36,6 +36,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _ros  # noqa: E402
 
 import numpy as np  # noqa: E402
+from _report import table  # noqa: E402
 
 TARGET_RTF = 10.0
 STATE_RATE_HZ = 250.0
@@ -175,7 +176,7 @@ def main():
             f"{med(r['diag_cpu']):.1f}",
             len(r["diag_rtf"]),
         ])
-    print(_ros.table(["run", "RTF measured (median)", "range", "msgs/s received / published",
+    print(table(["run", "RTF measured (median)", "range", "msgs/s received / published",
                       "diag real_time_factor (median)", "range", "diag steps/s", "diag loop_cpu_us_per_step",
                       "diag msgs"], rows))
     print("\nPer-window values:")

@@ -38,18 +38,12 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from dexter_driver.core import DriverCore  # noqa: E402
 from dexter_model import RobotModel  # noqa: E402
+from _report import table  # noqa: E402
 
 STEP_DEG = 5.0
 SETTLE_SPEC_S = 0.5
 OVERSHOOT_SPEC_PCT = 5.0
 BAND = 0.02
-
-
-def table(headers, rows):
-    cells = [list(map(str, headers))] + [list(map(str, r)) for r in rows]
-    widths = [max(len(r[i]) for r in cells) for i in range(len(headers))]
-    fmt = lambda r: "  ".join(c.ljust(w) if i == 0 else c.rjust(w) for i, (c, w) in enumerate(zip(r, widths)))  # noqa: E731
-    return "\n".join([fmt(cells[0]), "  ".join("-" * w for w in widths)] + [fmt(r) for r in cells[1:]])
 
 
 def step_response(model, joint, payload, seconds, rate):

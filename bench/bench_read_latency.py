@@ -31,6 +31,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parent))
 import _ros  # noqa: E402
 
 import numpy as np  # noqa: E402
+from _report import table  # noqa: E402
 
 TARGET_RATIO = 1.3
 TARGET_P99_MS = 2.0
@@ -139,7 +140,7 @@ def main():
     print(f"\n{2 * calls} calls in {elapsed:.1f} s (load average now {os.getloadavg()[0]:.2f})\n")
     rows = [[name, s[name]["n"], f"{s[name]['p50']:.3f}", f"{s[name]['p90']:.3f}", f"{s[name]['p99']:.3f}",
              f"{s[name]['max']:.2f}", f"{s[name]['mean']:.3f}", checks[name]] for name in ("driver", "bare")]
-    print(_ros.table(["server", "calls", "p50 ms", "p90 ms", "p99 ms", "max ms", "mean ms", "ok answers"], rows))
+    print(table(["server", "calls", "p50 ms", "p90 ms", "p99 ms", "max ms", "mean ms", "ok answers"], rows))
 
     # Per-block medians show whether one side was hit by a load burst.
     def block_medians(v):
