@@ -217,7 +217,7 @@ def wait_until(predicate, timeout, interval=0.02, what="condition"):
     raise TimeoutError(f"timed out after {timeout} s waiting for {what}")
 
 
-def diagnostic_values(msg, name_prefix="dexter_driver"):
+def diagnostic_values(msg, name_prefix="/dexter/dexter_driver"):
     """key -> value of the first status of a DiagnosticArray whose name starts with ``name_prefix``."""
     for status in msg.status:
         if status.name.startswith(name_prefix):

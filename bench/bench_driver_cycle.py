@@ -1,13 +1,13 @@
 """CPU cost of one driver control cycle: physics + PID + amortised state publishing.
 
-Three measurements, all in this process:
+Four measurements, all in this process:
 
 1. ``DriverCore.step()`` alone (PyBullet step, encoders, reference, PID),
    timed per call: CPU time of this thread (``time.thread_time_ns``) and
    wall time (``time.perf_counter_ns``); median, p99, mean. A breakdown times
    the parts of a step on their own (same calls, separate loops).
 2. ``DriverNode._publish_state`` (JointState + PoseStamped + Clock built and
-   published, with ``model.fk``), which the node runs once every
+   published, with the fused-kernel FK), which the node runs once every
    ``control_rate_hz / state_rate_hz`` steps: timed per call, with nobody
    subscribed, after the node's loop thread has been stopped.
 3. The real ``DriverNode`` (rclpy in-process, executor spun in a background
@@ -16,8 +16,11 @@ Three measurements, all in this process:
    ``core.steps`` are read every wall second; the figure is
    ``d loop_cpu_s / d steps`` per 1-s window, median over the windows
    (target <= 50 us per cycle at 1 kHz).
+4. The same node in ``mode:=realtime`` (the default) at 1000 Hz, paced to the
+   wall clock: the same counters (the loop's CPU then includes the system
+   calls of its pacing sleeps).
 
-Everything is measured at control_rate_hz 1000 and 3000 (state published at 250 Hz of sim time).
+1-3 are measured at control_rate_hz 1000 and 3000 (state published at 250 Hz of sim time).
 
 Usage::
 
@@ -80,12 +83,12 @@ def bench_breakdown(model, rate, count):
     try:
         for _ in range(200):
             core.step()
-        q, _ = core.sim.state()
-        qm, qdm = core.encoders.sample(q)
+        q = core.sim.positions()
+        qm, qdm = core.encoders.read(q)
         torque = core.pid.update(core._hold, core._zeros, qm, qdm, core._zeros)
         parts = {
-            "sim.state() (getJointStates)": lambda: core.sim.state(),
-            "encoders.sample()": lambda: core.encoders.sample(q),
+            "sim.positions() (getJointStates)": lambda: core.sim.positions(),
+            "encoders.read()": lambda: core.encoders.read(q),
             "pid.update()": lambda: core.pid.update(core._hold, core._zeros, qm, qdm, core._zeros),
             "sim.step() (set torques + stepSimulation)": lambda: core.sim.step(torque),
         }
@@ -98,14 +101,15 @@ def bench_breakdown(model, rate, count):
     return out
 
 
-def bench_node(rate, windows, publish_calls):
-    """Run the real DriverNode unpaced; per-window us/cycle from its counters, then time _publish_state."""
+def bench_node(rate, windows, publish_calls, mode="fast"):
+    """Run the real DriverNode (fast: unpaced; realtime: paced to the wall clock); per-window us/cycle from
+    its counters, then time _publish_state."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
     from dexter_driver.node import DriverNode
 
-    rclpy.init(args=["--ros-args", "--log-level", "warn", "-p", "mode:=fast", "-p", "fast_idle_rtf:=-1.0",
+    rclpy.init(args=["--ros-args", "--log-level", "warn", "-p", f"mode:={mode}", "-p", "fast_idle_rtf:=-1.0",
                      "-p", f"control_rate_hz:={rate:.1f}"])
     node = executor = spinner = None
     result = {}
@@ -115,7 +119,8 @@ def bench_node(rate, windows, publish_calls):
         executor.add_node(node)
         spinner = threading.Thread(target=executor.spin, name="bench-node-executor", daemon=True)
         spinner.start()
-        others = _ros.foreign_nodes(node, settle=1.0)  # also the warm-up of the loop
+        # The driver's own helper nodes (servo, read server) are not foreign. Also the warm-up of the loop.
+        others = [name for name in _ros.foreign_nodes(node, settle=1.0) if not name.startswith("/dexter/dexter_driver")]
         samples = []
         for _ in range(windows + 1):
             samples.append((time.perf_counter(), node.core.steps, node.loop_cpu_s, time.process_time()))
@@ -137,11 +142,11 @@ def bench_node(rate, windows, publish_calls):
         node.book.wake()
         node._thread.join(timeout=5.0)
         m = node.core.measurement()
-        fk = node.model.fk
+        fk = node.kinematics.fk
         for _ in range(200):
             node._publish_state(m)
         result["publish"] = time_calls(lambda: node._publish_state(m), publish_calls)
-        result["fk"] = time_calls(lambda: fk(m.position), publish_calls)
+        result["fk"] = time_calls(lambda: fk(m.values[0]), publish_calls)
     finally:
         if executor is not None:
             executor.shutdown(timeout_sec=2.0)
@@ -165,7 +170,7 @@ def main():
     windows = args.windows or (3 if args.quick else 8)
     publish_calls = 2000 if args.quick else 5000
     domain = _ros.setup_environment(args.domain)
-    sys.setswitchinterval(0.0005)  # as dexter_driver's main(): the loop shares the GIL with the executor
+    sys.setswitchinterval(0.0001)  # as dexter_driver's main(): the loop shares the GIL with the executor
 
     from dexter_model import RobotModel
 
@@ -181,6 +186,7 @@ def main():
         breakdown[rate] = bench_breakdown(model, rate, max(2000, steps // 10))
     for rate in rates:
         node_res[rate] = bench_node(rate, windows, publish_calls)
+    realtime = bench_node(1000.0, windows, publish_calls, mode="realtime")
 
     print("1. DriverCore.step() alone (physics + encoders + reference + PID), per call")
     rows = []
@@ -234,8 +240,23 @@ def main():
     for rate in rates:
         print(f"     {rate:.0f} Hz: " + ", ".join(f"{w['us_per_cycle']:.1f}" for w in node_res[rate]["windows"]))
 
+    us = [w["us_per_cycle"] for w in realtime["windows"]]
+    sps = [w["steps_per_s"] for w in realtime["windows"]]
+    proc = [w["process_cpu_us_per_cycle"] for w in realtime["windows"]]
+    print("\n4. Real DriverNode, mode realtime (the default), 1000 Hz paced to the wall clock: same counters")
+    print(table(["rate", "windows", "us/cycle median", "min", "max", "steps/s", "process CPU us/cycle"],
+                [["1000 Hz", len(us), f"{np.median(us):.1f}", f"{min(us):.1f}", f"{max(us):.1f}",
+                  f"{np.median(sps):.0f}", f"{np.median(proc):.1f}"]]))
+    print("   (the loop thread's CPU includes the pacing sleeps' system calls; process CPU also counts the executor,"
+          " DDS threads and the idle executor's timers)")
+    summary.append(("1000 Hz realtime", float(np.median(us))))
+
     print("\nComparison against the target (<= 50 us per cycle at 1 kHz, median window):")
     for rate, med in summary:
+        if isinstance(rate, str):
+            print(f"  {rate}: {med:.1f} us/cycle  (info: adds the pacing sleep and the cold caches after it, which"
+                  " are not physics, PID or publishing)")
+            continue
         verdict = ("PASS" if med <= TARGET_US else "FAIL") if rate == 1000.0 else "(info)"
         print(f"  {rate:.0f} Hz: {med:.1f} us/cycle  {verdict}   "
               f"= {100 * med * rate / 1e6:.1f} % of one core at real time")

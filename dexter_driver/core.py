@@ -17,9 +17,12 @@ from .reference import Horizon, stop_ramp, validate_horizon
 from .sim import ArmSimulation
 
 
-@dataclass
 class Measurement:
     """What the driver reports: encoder values only (never the exact simulator state).
+
+    Made every control period from lists of floats; the numpy arrays are built
+    on first use (most readings are never looked at) and are read-only, since
+    one reading is shared by every thread that asks for it.
 
     Attributes
     ----------
@@ -29,13 +32,41 @@ class Measurement:
         The same time in integer nanoseconds.
     position, velocity, effort : numpy.ndarray
         rad, rad/s and applied torque N m, per joint.
+    values : tuple of list
+        The same three as lists of floats.
     """
 
-    time: float
-    stamp_ns: int
-    position: np.ndarray
-    velocity: np.ndarray
-    effort: np.ndarray
+    __slots__ = ("time", "stamp_ns", "values", "_arrays")
+
+    def __init__(self, time, stamp_ns, position, velocity, effort):
+        self.time = time
+        self.stamp_ns = stamp_ns
+        self.values = (position, velocity, effort)  # fresh lists from the servo step, never changed after
+        self._arrays = None
+
+    def _array(self, index):
+        arrays = self._arrays
+        if arrays is None:
+            arrays = tuple(np.array(v, dtype=float) for v in self.values)
+            for a in arrays:
+                a.flags.writeable = False
+            self._arrays = arrays
+        return arrays[index]
+
+    @property
+    def position(self):
+        return self._array(0)
+
+    @property
+    def velocity(self):
+        return self._array(1)
+
+    @property
+    def effort(self):
+        return self._array(2)
+
+    def __repr__(self):
+        return f"Measurement(time={self.time}, position={self.values[0]})"
 
 
 @dataclass
@@ -91,9 +122,9 @@ class DriverCore:
         self._pending = None
         self._horizon = None
         self._hold = None
-        self._last_effort = np.zeros(self.n)
+        self._last_effort = [0.0] * self.n
         self.watchdog_tripped = False
-        self._zeros = np.zeros(self.n)
+        self._zeros = [0.0] * self.n
         self._reset_to(model.home)
 
     def _reset_to(self, q):
@@ -103,9 +134,9 @@ class DriverCore:
         # Preload the integrator with the holding torque so the servo starts bumplessly.
         holding = self.sim.gravity_torque(q_meas) if not self.gravity_compensation else np.zeros(self.n)
         self.pid.reset(q_meas, integral_torque=holding)
-        self._hold = q_meas.copy()
+        self._hold = q_meas.tolist()
         self._horizon = None
-        self._measurement = Measurement(0.0, 0, q_meas.copy(), np.zeros(self.n), holding)
+        self._measurement = Measurement(0.0, 0, q_meas.tolist(), [0.0] * self.n, np.asarray(holding, dtype=float).tolist())
 
     # --- time -------------------------------------------------------------
 
@@ -205,7 +236,7 @@ class DriverCore:
         if isinstance(pending, Horizon):
             if self._horizon is None:
                 # Bumpless start: the feed-forward takes over the part of the holding torque it explains.
-                self.pid.add_integral_torque(-pending.sample(self.time)[2])
+                self.pid.add_integral_torque(-np.asarray(pending.sample(self.time)[2]))
             self._horizon = pending
             self.watchdog_tripped = False
         elif pending == "finish":
@@ -213,9 +244,9 @@ class DriverCore:
                 self._enter_hold(self._horizon.position[-1])
         elif pending == "stop":
             m = self._measurement
-            self._horizon = stop_ramp(self.time, q_meas, m.velocity, self._last_effort if self._horizon is not None
-                                      else np.zeros(self.n), self.model.limits.acceleration, self.lower,
-                                      self.upper, 4.0 * self.period)
+            effort = self._last_effort if self._horizon is not None else self._zeros
+            self._horizon = stop_ramp(self.time, np.array(q_meas), m.velocity, np.array(effort),
+                                      self.model.limits.acceleration, self.lower, self.upper, 4.0 * self.period)
         else:
             self._enter_hold(q_meas if pending[1] is None else pending[1])
 
@@ -223,17 +254,21 @@ class DriverCore:
         """Hold ``position``, carrying the last feed-forward torque into the integrator (bumpless)."""
         if self._horizon is not None:
             self.pid.add_integral_torque(self._last_effort)
-            self._last_effort = np.zeros(self.n)
+            self._last_effort = self._zeros
         self._horizon = None
         # A jump from the last reference to the hold position is shaped by the PID's setpoint weighting.
-        self._hold = np.array(position, dtype=float)
+        self._hold = np.asarray(position, dtype=float).tolist()
 
     def step(self):
-        """Run one control period; returns the measurement taken at its start."""
+        """Run one control period; returns the measurement taken at its start.
+
+        The values travel as lists of floats from the encoders to the torques:
+        on eight joints that is several times cheaper than numpy.
+        """
         t = self.time
-        q_true, _ = self.sim.state()
-        q_meas, qd_meas = self.encoders.sample(q_true)
-        self._take_pending(q_meas)
+        q_meas, qd_meas = self.encoders.read(self.sim.positions())
+        if self._pending is not None:  # unlocked peek: a new command is at worst seen one step later
+            self._take_pending(q_meas)
         horizon = self._horizon
         if horizon is not None and horizon.hold_after and t > horizon.times[-1]:
             self._enter_hold(horizon.position[-1])
@@ -246,10 +281,10 @@ class DriverCore:
         if horizon is None:
             reference, reference_velocity, feedforward = self._hold, self._zeros, self._zeros
         else:
-            reference, reference_velocity, feedforward = horizon.sample(t)
+            reference, reference_velocity, feedforward = horizon.sample_lists(t)
             self._last_effort = feedforward
         if self.gravity_compensation:
-            feedforward = feedforward + self.sim.gravity_torque(q_meas)
+            feedforward = [f + g for f, g in zip(feedforward, self.sim.gravity_torque(q_meas).tolist())]
         torque = self.pid.update(reference, reference_velocity, q_meas, qd_meas, feedforward)
         self.sim.step(torque)
         measurement = Measurement(t, self.stamp_ns(), q_meas, qd_meas, torque)

@@ -11,6 +11,9 @@ import numpy as np
 class Encoders:
     """Quantised joint positions and filtered velocity estimates.
 
+    The per-step path (:meth:`read`) works on lists of floats, joint by joint,
+    which for eight joints is several times cheaper than numpy.
+
     Parameters
     ----------
     resolution : array_like
@@ -29,37 +32,59 @@ class Encoders:
         if np.any(resolution <= 0) or np.any(reduction <= 0):
             raise ValueError("encoder resolution R and reducer ratio k must be > 0")
         self.rad_per_count = 2.0 * np.pi / (resolution * reduction)
-        self._counts_per_rad = 1.0 / self.rad_per_count
         self.period = float(period)
-        self._alpha = 1.0 - np.exp(-2.0 * np.pi * velocity_cutoff_hz * self.period)
-        self.counts = None
-        self.velocity = None
+        self._alpha = float(1.0 - np.exp(-2.0 * np.pi * velocity_cutoff_hz * self.period))
+        self._scales = list(zip((1.0 / self.rad_per_count).tolist(), self.rad_per_count.tolist()))
+        self._counts = None
+        self._position = None
+        self._velocity = None
 
     def count(self, q):
         """Encoder counts theta of joint positions ``q`` (rad)."""
-        return np.rint(q * self._counts_per_rad)
+        return np.rint(np.asarray(q, dtype=float) * (1.0 / self.rad_per_count))
 
     def reset(self, q):
         """Start from positions ``q`` (rad) at rest."""
-        self.counts = self.count(q)
-        self.velocity = np.zeros_like(self.counts)
+        self._counts = self.count(q).tolist()
+        self._position = [c * rad for c, (_, rad) in zip(self._counts, self._scales)]
+        self._velocity = [0.0] * len(self._counts)
 
-    def sample(self, q):
-        """Read the encoders at the true positions ``q`` (rad).
+    def read(self, q):
+        """Read the encoders at the true positions ``q`` (rad, a sequence of floats).
 
         Returns
         -------
-        tuple of numpy.ndarray
-            Measured position (rad) and filtered velocity (rad/s).
+        tuple of list
+            Measured position (rad) and filtered velocity (rad/s), one float per joint.
         """
-        counts = self.count(q)
-        position = counts * self.rad_per_count
-        raw_velocity = (position - self.counts * self.rad_per_count) / self.period
-        self.velocity = self.velocity + self._alpha * (raw_velocity - self.velocity)
-        self.counts = counts
-        return position, self.velocity
+        alpha, period = self._alpha, self.period
+        counts, position, velocity = [], [], []
+        for qj, last, v, (per_rad, rad) in zip(q, self._position, self._velocity, self._scales):
+            # round() is round-half-to-even, as numpy's rint.
+            c = round(qj * per_rad)
+            p = c * rad
+            counts.append(c)
+            position.append(p)
+            velocity.append(v + alpha * ((p - last) / period - v))
+        self._counts, self._position, self._velocity = counts, position, velocity
+        return position, velocity
+
+    def sample(self, q):
+        """As :meth:`read`, with numpy arrays in and out."""
+        position, velocity = self.read(np.asarray(q, dtype=float).tolist())
+        return np.array(position), np.array(velocity)
+
+    @property
+    def counts(self):
+        """Last encoder counts theta per joint."""
+        return np.array(self._counts, dtype=float)
+
+    @property
+    def velocity(self):
+        """Last filtered velocity, rad/s."""
+        return np.array(self._velocity)
 
     @property
     def position(self):
         """Last measured position, rad."""
-        return self.counts * self.rad_per_count
+        return np.array(self._position)

@@ -2,11 +2,19 @@
 
 Threads: the servo loop runs in its own thread (physics + PID every control
 period, state publication at ``state_rate_hz`` of sim time); the executor
-thread serves the services and subscriptions. They share only
-:class:`~dexter_driver.core.DriverCore` (lock-protected hand-over) and the
-motion book-keeping below, so service handling never blocks the loop.
+thread serves the move services, ``stop`` and the subscriptions. They share
+only :class:`~dexter_driver.core.DriverCore` (lock-protected hand-over) and
+the motion book-keeping below, so service handling never blocks the loop.
+
+``read_arm_q`` and ``read_arm_c`` are answered by a helper process
+(:mod:`dexter_driver.read_server`) from the encoder reading the loop writes
+to shared memory every step: a read then never waits for the loop's share of
+the GIL. ``read_server:=node`` serves them from this node instead.
 """
 
+import array
+import os
+import subprocess
 import sys
 import threading
 import time
@@ -23,7 +31,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
-from dexter_common.conversions import float_array, ns_to_stamp, stamp_to_ns, transform_to_pose_msg
+from dexter_common.conversions import ns_to_stamp, stamp_to_ns, transform_to_pose_msg
 from dexter_common.parameters import declare_all, declare_config
 from dexter_common.runner import run_node
 from dexter_interfaces.msg import JointCommand, MotionRequest, MotionStatus
@@ -36,6 +44,9 @@ from .core import DriverCore
 from .loop import Pacer
 from .motion import TERMINAL_STATES, MotionBook
 from .parameters import driver_parameters
+from .read_server import NODE_NAME as READ_SERVER_NODE
+from .readings import fill_read_arm_c, fill_read_arm_q
+from . import state_share
 from .urdf import build_urdf
 from .validation import check_cartesian_goal, check_joint_goal
 
@@ -50,7 +61,8 @@ class DriverNode(Node):
 
     def __init__(self):
         super().__init__("dexter_driver", namespace="dexter")
-        self.model = RobotModel.from_yaml(declare_config(self))
+        self.config_name = declare_config(self)
+        self.model = RobotModel.from_yaml(self.config_name)
         p = declare_all(self, driver_parameters(self.model.config["driver"]))
         self.p = p
         self.fast = p["mode"] == "fast"
@@ -72,8 +84,17 @@ class DriverNode(Node):
         # statuses and commands are still handled while a move is awaited (one executor thread).
         group = ReentrantCallbackGroup()
         self.create_subscription(MotionStatus, "motion_status", self._on_status, RELIABLE, callback_group=group)
-        self.create_service(ReadArmQ, "read_arm_q", self._read_arm_q, callback_group=group)
-        self.create_service(ReadArmC, "read_arm_c", self._read_arm_c, callback_group=group)
+        self._share = None
+        self._read_process = None
+        self.read_server_restarts = 0
+        if p["read_server"] == "process" and state_share.supported():
+            self._share = state_share.StateWriter(self.model.n)
+            first = self.core.measurement()
+            self._share.write(first.time, first.position)
+            self._start_read_server()
+        else:
+            self.create_service(ReadArmQ, "read_arm_q", self._read_arm_q, callback_group=group)
+            self.create_service(ReadArmC, "read_arm_c", self._read_arm_c, callback_group=group)
         self.create_service(MoveArmQ, "move_arm_q", self._move_arm_q, callback_group=group)
         self.create_service(MoveArmC, "move_arm_c", self._move_arm_c, callback_group=group)
         self.create_service(MoveArmC7, "move_arm_c7", self._move_arm_c7, callback_group=group)
@@ -97,7 +118,8 @@ class DriverNode(Node):
         self.loop_cpu_s = 0.0
         self._last_diag = (time.monotonic(), 0, 0.0)
         self.pacer = Pacer(self.core.period, fast=self.fast, idle_rtf=p["fast_idle_rtf"],
-                           max_catch_up_steps=p["max_catch_up_steps"])
+                           max_catch_up_steps=p["max_catch_up_steps"],
+                           steps_per_wakeup=p["steps_per_wakeup"] or self.decimation)
         self._thread = threading.Thread(target=self._loop, name="servo-loop", daemon=True)
         self._thread.start()
         self.get_logger().info(
@@ -112,13 +134,19 @@ class DriverNode(Node):
         except Exception:  # noqa: BLE001 - a publish racing the shutdown is expected; anything else is not
             if self.context.ok():
                 raise
+        finally:
+            if self._share is not None:
+                self._share.mark_stopped()
 
     def _run_loop(self):
         core = self.core
+        share = self._share
         cpu_started = time.thread_time()
         while self._running:
             self.pacer.pace(core.steps, busy=self._busy_or_closing, wait=self.book.wait_for_change)
             measurement = core.step()
+            if share is not None:
+                share.write(measurement.time, measurement.values[0])
             if (core.steps - 1) % self.decimation == 0:
                 self._take_commands()
                 self._publish_state(measurement)
@@ -165,13 +193,14 @@ class DriverNode(Node):
             return
         stamp = ns_to_stamp(self.epoch_ns + m.stamp_ns, self._state_msg.header.stamp)
         msg = self._state_msg
-        msg.position = float_array(m.position)
-        msg.velocity = float_array(m.velocity)
-        msg.effort = float_array(m.effort)
+        position, velocity, effort = m.values
+        msg.position = array.array("d", position)
+        msg.velocity = array.array("d", velocity)
+        msg.effort = array.array("d", effort)
         self.joint_state_pub.publish(msg)
         pose = self._pose_msg
         pose.header.stamp = stamp
-        transform_to_pose_msg(self.kinematics.fk(m.position), pose.pose)
+        transform_to_pose_msg(self.kinematics.fk(position), pose.pose)
         self.ee_pose_pub.publish(pose)
         if self.clock_pub is not None:
             self.clock_pub.publish(Clock(clock=stamp))
@@ -207,18 +236,40 @@ class DriverNode(Node):
 
     def _read_arm_q(self, request, response):
         m = self.core.measurement()
-        response.q = (self.model.to_user(m.position) + 0.0).tolist()
-        response.success = True
-        response.message = f"encoder reading at t = {m.time:.3f} s"
-        return response
+        return fill_read_arm_q(self.model, m.time, m.position, response)
 
     def _read_arm_c(self, request, response):
         m = self.core.measurement()
-        response.p = self.model.pose(m.position).tolist()
-        response.elbow = float(np.degrees(self.model.elbow_angle(m.position)))
-        response.success = True
-        response.message = f"forward kinematics of the encoder reading at t = {m.time:.3f} s"
-        return response
+        return fill_read_arm_c(self.model, m.time, m.position, response)
+
+    def _start_read_server(self):
+        """Start the read-service process on the shared encoder reading (same namespace and config)."""
+        args = [sys.executable, "-m", "dexter_driver.read_server", "--state-fd", str(self._share.fd),
+                "--parent-pid", str(os.getpid()), "--ros-args", "-r", f"__ns:={self.get_namespace()}",
+                "-r", f"__node:={READ_SERVER_NODE}", "-p", f"config:={self.config_name}"]
+        self._read_process = subprocess.Popen(args, pass_fds=(self._share.fd,), stdin=subprocess.DEVNULL)
+
+    def _watch_read_server(self):
+        """Restart the read-service process if it died while the driver runs."""
+        process = self._read_process
+        if process is None or process.poll() is None or not self._running:
+            return
+        self.read_server_restarts += 1
+        self.get_logger().error(f"read server (pid {process.pid}) exited with code {process.returncode}; "
+                                f"restarting it (restart {self.read_server_restarts})")
+        self._start_read_server()
+
+    def _stop_read_server(self):
+        process, self._read_process = self._read_process, None
+        if process is None:
+            return
+        if process.poll() is None:
+            process.terminate()
+            try:
+                process.wait(2.0)
+            except subprocess.TimeoutExpired:
+                process.kill()
+                process.wait(2.0)
 
     # --- move services ------------------------------------------------------------
 
@@ -306,13 +357,14 @@ class DriverNode(Node):
             self.core.hold()
 
     def _publish_diagnostics(self):
+        self._watch_read_server()
         now, steps, cpu = time.monotonic(), self.core.steps, self.loop_cpu_s
         last_wall, last_steps, last_cpu = self._last_diag
         self._last_diag = (now, steps, cpu)
         elapsed = max(now - last_wall, 1e-9)
         window = max(steps - last_steps, 1)
         stats = self.core.stats
-        status = DiagnosticStatus(level=DiagnosticStatus.OK, name="dexter_driver: servo loop",
+        status = DiagnosticStatus(level=DiagnosticStatus.OK, name=f"{self.get_fully_qualified_name()}: servo loop",
                                   message=f"{self.p['mode']} mode", hardware_id="dexter-sim")
         if stats.watchdog_trips or self.pacer.overruns:
             status.level = DiagnosticStatus.WARN
@@ -327,6 +379,8 @@ class DriverNode(Node):
             "watchdog_trips": str(stats.watchdog_trips),
             "refused_commands": str(stats.refused_commands),
             "last_refusal": stats.last_refusal,
+            "read_server": (f"process {self._read_process.pid}" if self._read_process is not None else "node"),
+            "read_server_restarts": str(self.read_server_restarts),
         }
         status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
         array = DiagnosticArray(status=[status])
@@ -340,6 +394,9 @@ class DriverNode(Node):
         self._thread.join(timeout=2.0)
         self._servo_executor.shutdown()
         self._servo_node.destroy_node()
+        self._stop_read_server()
+        if self._share is not None:
+            self._share.close()
         self.core.close()
 
 

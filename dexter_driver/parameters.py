@@ -25,6 +25,13 @@ def driver_parameters(driver_config):
               "fast mode: wall s to wait for the command answering a state before stepping on", low=0.001, high=10.0),
         Param("response_timeout", 2.0,
               "wall s to wait for the planner and controller to accept a move before refusing it", low=0.1, high=2.0),
+        Param("steps_per_wakeup", 0,
+              "realtime mode and fast idle: control steps run per wake-up of the loop; 0 = control_rate_hz / "
+              "state_rate_hz (one wake-up per state publication), 1 = one per control period", low=0, high=100),
+        Param("read_server", "process",
+              "who answers read_arm_q / read_arm_c: process = a helper process reading the encoder values from "
+              "shared memory (never competes with the servo loop; Linux), node = this node itself",
+              choices=("process", "node")),
         Param("max_catch_up_steps", 50, "realtime mode: largest backlog of periods caught up after a stall",
               low=1, high=100000),
     ]

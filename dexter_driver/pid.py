@@ -84,6 +84,11 @@ class PidGains:
 class JointPid:
     """Discrete PID for all joints at a fixed period.
 
+    The update runs on plain Python floats, joint by joint: for the eight
+    values of one arm that is several times cheaper than numpy, whose cost per
+    call dominates on such short vectors (the servo loop runs it 1000-3000
+    times a second).
+
     Parameters
     ----------
     gains : PidGains
@@ -97,61 +102,76 @@ class JointPid:
         self.period = float(period)
         with np.errstate(divide="ignore"):
             integral_time = np.where(gains.ki > 0, gains.kp / np.where(gains.ki > 0, gains.ki, 1.0), np.inf)
-        # Unpredicted jumps fade into the P term with the integral time Kp/Ki.
-        self._jump_decay = np.exp(-self.period / integral_time)
-        self._unweighted = 1.0 - gains.setpoint_weight
-        n = gains.kp.size
-        self.integral = np.zeros(n)
-        self._jump = np.zeros(n)
-        self._last_reference = None
         has_ki = gains.ki > 0
         safe_ki = np.where(has_ki, gains.ki, 1.0)
-        # Precomputed per-joint constants keep the 1 kHz update to a few array operations.
-        self._integral_bound = np.where(has_ki, gains.integral_limit / safe_ki, 0.0)
-        self._safe_ki = safe_ki
-        self._has_ki = has_ki
-        self._low = -gains.effort_limit
+        n = gains.kp.size
+        self.n = n
+        # Per joint: (kp, ki, kd, jump decay, unweighted fraction 1 - b, effort limit, integral bound).
+        # Unpredicted jumps fade into the P term with the integral time Kp/Ki.
+        self._constants = list(zip(
+            gains.kp.tolist(), gains.ki.tolist(), gains.kd.tolist(),
+            np.exp(-self.period / integral_time).tolist(), (1.0 - gains.setpoint_weight).tolist(),
+            gains.effort_limit.tolist(), np.where(has_ki, gains.integral_limit / safe_ki, 0.0).tolist(),
+        ))
+        self._inverse_ki = np.where(has_ki, 1.0 / safe_ki, 0.0)
+        self._integral = [0.0] * n
+        self._jump = [0.0] * n
+        self._last_reference = None
+
+    @property
+    def integral(self):
+        """Integral of the shaped error per joint, rad s (a copy)."""
+        return np.array(self._integral)
 
     def reset(self, reference=None, integral_torque=None):
         """Clear the state; optionally preload the integral torque (N m), e.g. the holding torque."""
-        self._jump[:] = 0.0
-        self._last_reference = None if reference is None else np.array(reference, dtype=float)
-        self.integral[:] = 0.0
+        self._jump = [0.0] * self.n
+        self._last_reference = None if reference is None else [float(v) for v in reference]
+        self._integral = [0.0] * self.n
         if integral_torque is not None:
             self.add_integral_torque(integral_torque)
 
     def add_integral_torque(self, torque):
         """Add ``torque`` (N m) to the integral term, e.g. a feed-forward being handed over (bumpless)."""
-        self.integral += np.where(self._has_ki, np.asarray(torque, dtype=float) / self._safe_ki, 0.0)
+        added = np.asarray(torque, dtype=float) * self._inverse_ki
+        self._integral = (np.asarray(self._integral) + added).tolist()
 
     def update(self, reference, reference_velocity, position, velocity, feedforward):
         """One control step.
 
         Parameters
         ----------
-        reference, reference_velocity : numpy.ndarray
+        reference, reference_velocity : sequence of float
             Commanded position (rad) and velocity (rad/s).
-        position, velocity : numpy.ndarray
+        position, velocity : sequence of float
             Measured position (rad) and filtered velocity (rad/s).
-        feedforward : numpy.ndarray
+        feedforward : sequence of float
             Torque added before saturation, N m.
+
+        Lists of floats are the fast path; numpy arrays work too.
 
         Returns
         -------
-        numpy.ndarray
+        list of float
             Saturated joint torque, N m.
         """
-        g = self.gains
+        period = self.period
         last = self._last_reference if self._last_reference is not None else reference
-        self._jump *= self._jump_decay
-        self._jump += reference - last - reference_velocity * self.period
-        self._last_reference = reference
-        # The shaped error feeds P and I alike: the prefilter form of setpoint weighting.
-        error = reference - self._unweighted * self._jump - position
-        raw = g.kp * error + g.ki * self.integral + g.kd * (reference_velocity - velocity) + feedforward
-        torque = np.minimum(np.maximum(raw, self._low), g.effort_limit)
-        # Conditional integration: do not wind up against the saturation.
-        winding = (raw != torque) & (raw * error > 0.0)
-        self.integral += np.where(winding, 0.0, error * self.period)
-        np.minimum(np.maximum(self.integral, -self._integral_bound), self._integral_bound, out=self.integral)
+        integral, jump = self._integral, self._jump
+        torque = []
+        for j, (r, rv, y, v, ff, lr, i, jp, (kp, ki, kd, decay, unweighted, limit, bound)) in enumerate(
+                zip(reference, reference_velocity, position, velocity, feedforward, last, integral, jump,
+                    self._constants)):
+            jp = jp * decay + (r - lr - rv * period)
+            jump[j] = jp
+            # The shaped error feeds P and I alike: the prefilter form of setpoint weighting.
+            error = r - unweighted * jp - y
+            raw = kp * error + ki * i + kd * (rv - v) + ff
+            tau = limit if raw > limit else (-limit if raw < -limit else raw)
+            # Conditional integration: do not wind up against the saturation.
+            if tau == raw or raw * error <= 0.0:
+                i += error * period
+                integral[j] = bound if i > bound else (-bound if i < -bound else i)
+            torque.append(float(tau))
+        self._last_reference = list(reference)
         return torque

@@ -7,7 +7,8 @@ so that a late command is ridden through; only when simulated time runs past
 the last sample by more than ``command_timeout`` does the watchdog trip.
 """
 
-from dataclasses import dataclass
+from bisect import bisect_right
+from dataclasses import dataclass, field
 
 import numpy as np
 
@@ -35,6 +36,36 @@ class Horizon:
     effort: np.ndarray
     motion_id: int = 0
     hold_after: bool = False
+    _rows: np.ndarray = field(init=False, repr=False)
+    _times: list = field(init=False, repr=False)
+
+    def __post_init__(self):
+        # Per sample the rows (position, velocity, effort): two consecutive samples are one
+        # contiguous (6, n) block, which one small matrix product interpolates.
+        self._rows = np.ascontiguousarray(np.stack([self.position, self.velocity, self.effort], axis=1))
+        self._times = self.times.tolist()
+        self._last = (self.position[-1].tolist(), [0.0] * self.position.shape[1], self.effort[-1].tolist())
+
+    def sample_lists(self, t):
+        """As :meth:`sample`, as three lists of floats (the servo loop's fast path)."""
+        times = self._times
+        if t <= times[0]:
+            return tuple(self._rows[0].tolist())
+        if t >= times[-1]:
+            return self._last
+        k = bisect_right(times, t) - 1
+        h = times[k + 1] - times[k]
+        s = (t - times[k]) / h
+        s2 = s * s
+        s3 = s2 * s
+        # Cubic Hermite basis on (p0, v0 h, p1, v1 h); its derivative / h; linear effort.
+        coefficients = np.array([
+            [2 * s3 - 3 * s2 + 1, (s3 - 2 * s2 + s) * h, 0.0, -2 * s3 + 3 * s2, (s3 - s2) * h, 0.0],
+            [(6 * s2 - 6 * s) / h, 3 * s2 - 4 * s + 1, 0.0, (-6 * s2 + 6 * s) / h, 3 * s2 - 2 * s, 0.0],
+            [0.0, 0.0, 1.0 - s, 0.0, 0.0, s],
+        ])
+        block = self._rows[k:k + 2].reshape(6, -1)
+        return tuple((coefficients @ block).tolist())
 
     def sample(self, t):
         """Reference (position, velocity, effort) at sim time ``t``; clamped outside the horizon."""

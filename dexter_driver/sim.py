@@ -71,13 +71,17 @@ class ArmSimulation:
         q, qd = np.array([(s[0], s[1]) for s in states]).T
         return q, qd
 
+    def positions(self):
+        """Exact joint positions (rad), a list of floats: the servo loop's fast path."""
+        return [s[0] for s in pybullet.getJointStates(self.body, self.joint_indices, physicsClientId=self.client)]
+
     def step(self, torque):
-        """Apply joint torques (N m) for one time step and advance the physics.
+        """Apply joint torques (N m, a list or an array) for one time step and advance the physics.
 
         The caller guarantees finite, saturated torques; this is checked
         again here because a NaN inside PyBullet corrupts the whole world.
         """
-        forces = torque.tolist()
+        forces = torque.tolist() if hasattr(torque, "tolist") else list(torque)
         if not math.isfinite(math.fsum(forces)):
             raise ValueError("non-finite joint torque refused before reaching the simulation")
         pybullet.setJointMotorControlArray(

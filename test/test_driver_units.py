@@ -311,3 +311,22 @@ def test_a_command_stall_shorter_than_the_horizon_is_ridden_through(model):
         assert core.measurement().position[3] == pytest.approx(q0[3] + 0.2 * core.time, abs=np.radians(0.1))
     finally:
         core.close()
+
+
+def test_realtime_pacer_wakes_once_per_group_and_keeps_the_schedule():
+    clock = FakeClock()
+    pacer = Pacer(0.001, fast=False, idle_rtf=0.0, max_catch_up_steps=10, steps_per_wakeup=4, clock=clock,
+                  sleep=clock.sleep)
+    for k in range(400):
+        pacer.pace(k)
+        clock.now += 0.00002  # each step costs 20 us of wall time
+    assert len(clock.slept) == 99  # one sleep per group of 4 steps (none before the first)
+    # The last group starts at its due time, step 396 = 0.396 s: sim time keeps up with the wall clock.
+    assert clock.now == pytest.approx(0.396 + 4 * 0.00002)
+    assert pacer.overruns == 0
+    assert min(clock.slept) > 0.0035  # every group's first step waits for its due time
+
+
+def test_pacer_refuses_a_group_of_zero_steps():
+    with pytest.raises(ValueError, match="steps_per_wakeup must be >= 1"):
+        Pacer(0.001, fast=False, idle_rtf=0.0, max_catch_up_steps=10, steps_per_wakeup=0)

@@ -1,0 +1,145 @@
+"""The read services are answered by the driver's helper process, from the encoder reading in shared memory."""
+
+import os
+import signal
+from pathlib import Path
+
+import numpy as np
+import pytest
+from diagnostic_msgs.msg import DiagnosticArray
+from sensor_msgs.msg import JointState
+
+from dexter_interfaces.msg import JointCommand
+from dexter_interfaces.srv import ReadArmC, ReadArmQ
+from dexter_model import RobotModel
+from ros_harness import NodeProcess, stamp_s, wait_until
+
+MODEL = RobotModel.from_yaml("dexter")
+HOME_DEG = MODEL.to_user(MODEL.home)
+
+
+def diagnostics_value(diagnostics, key, node="/dexter/dexter_driver"):
+    """The latest value of ``key`` in the servo-loop diagnostics of the driver ``node``."""
+    for array in reversed(diagnostics):
+        for status in array.status:
+            if status.name.startswith(f"{node}:"):
+                for kv in status.values:
+                    if kv.key == key:
+                        return kv.value
+    return None
+
+
+def read_server_pid(client, diagnostics, node="/dexter/dexter_driver"):
+    """pid of the read server from the driver's diagnostics (waits for the first report)."""
+    wait_until(lambda: diagnostics_value(diagnostics, "read_server", node) is not None, 30, what="diagnostics")
+    kind, _, pid = diagnostics_value(diagnostics, "read_server", node).partition(" ")
+    assert kind == "process"
+    return int(pid)
+
+
+def running(pid):
+    """True while ``pid`` exists and is not a zombie."""
+    try:
+        status = Path(f"/proc/{pid}/status").read_text()
+    except FileNotFoundError:
+        return False
+    return "\nState:\tZ" not in status
+
+
+def call_until_answered(client, srv_type, name, timeout=30.0):
+    """Call until a response arrives (a restarted server is discovered again within seconds)."""
+    last = None
+    for _ in range(int(timeout / 5)):
+        try:
+            return client.call(srv_type, name, timeout=5.0)
+        except TimeoutError as error:
+            last = error
+    raise last
+
+
+@pytest.fixture(scope="module")
+def driver(ros):
+    node = NodeProcess("dexter_driver", {"mode": "fast", "fast_idle_rtf": 2.0})
+    yield node
+    assert node.stop() == 0, node.output()
+
+
+def test_reads_come_from_a_helper_process_in_the_driver_namespace(driver, client):
+    diagnostics = client.collect(DiagnosticArray, "/diagnostics")
+    response = client.call(ReadArmQ, "/dexter/read_arm_q")
+    assert response.success
+    np.testing.assert_allclose(response.q, HOME_DEG, atol=0.01)
+    pid = read_server_pid(client, diagnostics)
+    assert "dexter_driver.read_server" in Path(f"/proc/{pid}/cmdline").read_bytes().decode()
+    assert ("dexter_driver_read", "/dexter") in client.node.get_node_names_and_namespaces()
+
+
+def test_read_arm_q_follows_the_arm(driver, client):
+    states = client.collect(JointState, "/dexter/joint_states")
+    wait_until(lambda: len(states) > 5, 30, what="joint_states")
+    target = np.array(states[-1].position)
+    target[3] += np.radians(3.0)
+    command = JointCommand(mode=JointCommand.MODE_HOLD, motion_id=0, stamp=states[-1].header.stamp,
+                           sample_times=[0.0], position=target.tolist(), velocity=[0.0] * 8, effort=[0.0] * 8)
+    client.publisher(JointCommand, "/dexter/joint_command").publish(command)
+    start = stamp_s(states[-1])
+    wait_until(lambda: stamp_s(states[-1]) > start + 1.5, 60, what="1.5 s of sim time")
+    q = MODEL.from_user(client.call(ReadArmQ, "/dexter/read_arm_q").q)
+    np.testing.assert_allclose(q, target, atol=np.radians(0.01))
+    c = client.call(ReadArmC, "/dexter/read_arm_c")
+    np.testing.assert_allclose(c.p, MODEL.pose(target), atol=0.05)
+    back = JointCommand(mode=JointCommand.MODE_HOLD, motion_id=0, stamp=states[-1].header.stamp,
+                        sample_times=[0.0], position=MODEL.home.tolist(), velocity=[0.0] * 8, effort=[0.0] * 8)
+    client.publisher(JointCommand, "/dexter/joint_command").publish(back)
+
+
+def test_a_killed_read_server_is_restarted(driver, client):
+    diagnostics = client.collect(DiagnosticArray, "/diagnostics")
+    pid = read_server_pid(client, diagnostics)
+    os.kill(pid, signal.SIGKILL)
+    wait_until(lambda: diagnostics_value(diagnostics, "read_server_restarts") not in (None, "0"), 30,
+               what="a restart in the diagnostics")
+    new_pid = read_server_pid(client, diagnostics)
+    assert new_pid != pid and running(new_pid)
+    assert call_until_answered(client, ReadArmQ, "/dexter/read_arm_q").success
+    assert "read server" in driver.output() and "restarting" in driver.output()
+
+
+def second_driver(namespace, **params):
+    """Another driver beside the module's, in its own namespace."""
+    return NodeProcess("dexter_driver", {"mode": "fast", "fast_idle_rtf": 2.0, **params},
+                       extra_args=("--ros-args", "-r", f"__ns:={namespace}"))
+
+
+def test_the_read_server_ends_with_a_crashed_driver(ros, client):
+    diagnostics = client.collect(DiagnosticArray, "/diagnostics")
+    driver = second_driver("/crashing")
+    try:
+        pid = read_server_pid(client, diagnostics, node="/crashing/dexter_driver")
+        assert call_until_answered(client, ReadArmQ, "/crashing/read_arm_q").success  # namespace passed on
+        os.kill(driver.process.pid, signal.SIGKILL)  # the driver alone, as a crash: no clean-up runs
+        wait_until(lambda: not running(pid), 15, what="the read server to exit")
+    finally:
+        driver.kill()
+
+
+def test_a_stopped_driver_stops_its_read_server(ros, client):
+    diagnostics = client.collect(DiagnosticArray, "/diagnostics")
+    driver = second_driver("/stopping")
+    pid = read_server_pid(client, diagnostics, node="/stopping/dexter_driver")
+    assert driver.stop() == 0, driver.output()
+    assert not running(pid)
+
+
+def test_read_server_node_serves_the_reads_from_the_driver_itself(ros, client):
+    diagnostics = client.collect(DiagnosticArray, "/diagnostics")
+    driver = second_driver("/inline", read_server="node")
+    try:
+        response = call_until_answered(client, ReadArmQ, "/inline/read_arm_q")
+        assert response.success
+        np.testing.assert_allclose(response.q, HOME_DEG, atol=0.01)
+        wait_until(lambda: diagnostics_value(diagnostics, "read_server", "/inline/dexter_driver") == "node", 30,
+                   what="diagnostics")
+        assert ("dexter_driver_read", "/inline") not in client.node.get_node_names_and_namespaces()
+    finally:
+        assert driver.stop() == 0, driver.output()
