@@ -1,7 +1,9 @@
 """Round trip of ``read_arm_q`` on the running driver against a bare rclpy service, in the same run.
 
 - driver: ``dexter_driver --ros-args -p mode:=realtime`` (the default: the servo loop holds the
-  arm at 1 kHz in the same process as the service; ``--mode fast`` runs it at ``fast_idle_rtf``);
+  arm at 1 kHz; ``--mode fast`` runs it at ``fast_idle_rtf``). Its read services are answered by
+  the driver's read-server process from shared memory (``read_server:=process``, the default);
+  ``--read-server node`` measures the services of the driver node itself instead;
 - bare: a separate ``python -c`` process with a plain rclpy node serving
   ``dexter_interfaces/srv/ReadArmQ`` on ``/bench/read_arm_q`` (SingleThreadedExecutor),
   answering the same response (8 joint angles, success, a message of the same length).
@@ -78,6 +80,8 @@ def main():
     parser.add_argument("--block", type=int, default=100, help="calls per alternating block (100)")
     parser.add_argument("--mode", choices=("realtime", "fast"), default="realtime",
                         help="driver mode (default realtime, the driver's own default)")
+    parser.add_argument("--read-server", choices=("process", "node"), default="process",
+                        help="driver read_server parameter (default process, the driver's own default)")
     parser.add_argument("--idle-rtf", type=float, default=None,
                         help="driver fast_idle_rtf (default: the driver's own default)")
     parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (60-70; default random)")
@@ -101,7 +105,8 @@ def main():
     others = _ros.foreign_nodes(client.node)
     print(f"ROS_DOMAIN_ID {domain}, discovery LOCALHOST; {calls} calls each in alternating blocks of {block}"
           + (f"; WARNING other nodes in the domain: {others}" if others else ""))
-    params = {"mode": args.mode}
+    params = {"mode": args.mode, "read_server": args.read_server}
+    print(f"driver read_server:={args.read_server}")
     if args.idle_rtf is not None:
         params["fast_idle_rtf"] = args.idle_rtf
         print(f"driver fast_idle_rtf {args.idle_rtf:g} (not the default)")

@@ -93,6 +93,8 @@ class DriverNode(Node):
             self._share.write(first.time, first.position)
             self._start_read_server()
         else:
+            if p["read_server"] == "process":
+                self.get_logger().warning("no os.memfd_create on this platform: read services served by this node")
             self.create_service(ReadArmQ, "read_arm_q", self._read_arm_q, callback_group=group)
             self.create_service(ReadArmC, "read_arm_c", self._read_arm_c, callback_group=group)
         self.create_service(MoveArmQ, "move_arm_q", self._move_arm_q, callback_group=group)

@@ -6,6 +6,7 @@ import pytest
 from dexter_driver.core import DriverCore
 from dexter_driver.encoder import Encoders
 from dexter_driver.loop import Pacer
+from dexter_driver.pid import JointPid, PidGains
 from dexter_driver.reference import Horizon, stop_ramp, validate_horizon
 from dexter_driver.sim import ArmSimulation
 from dexter_driver.urdf import build_urdf
@@ -330,3 +331,31 @@ def test_realtime_pacer_wakes_once_per_group_and_keeps_the_schedule():
 def test_pacer_refuses_a_group_of_zero_steps():
     with pytest.raises(ValueError, match="steps_per_wakeup must be >= 1"):
         Pacer(0.001, fast=False, idle_rtf=0.0, max_catch_up_steps=10, steps_per_wakeup=0)
+
+
+def test_horizon_fast_path_equals_the_array_interpolation():
+    rng = np.random.default_rng(11)
+    times = np.cumsum(rng.uniform(0.002, 0.01, 6))
+    p, v, e = rng.normal(size=(6, 8)), rng.normal(size=(6, 8)), rng.normal(size=(6, 8))
+    h = Horizon(times, p, v, e)
+    for t in np.concatenate([[times[0] - 1.0, times[-1] + 1.0], times, rng.uniform(times[0], times[-1], 50)]):
+        fast = h.sample_lists(float(t))
+        for a, b in zip(fast, h.sample(float(t))):
+            np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+
+
+def test_pid_on_lists_matches_the_seed_law_without_saturation():
+    gains = PidGains(kp=np.full(2, 100.0), ki=np.full(2, 50.0), kd=np.full(2, 5.0), setpoint_weight=np.ones(2),
+                     integral_limit=np.full(2, 1e9), effort_limit=np.full(2, 1e9))
+    pid = JointPid(gains, 0.001)
+    pid.reset([0.0, 0.0])
+    rng = np.random.default_rng(5)
+    integral = np.zeros(2)
+    for _ in range(200):
+        r, y, v, ff = rng.normal(size=(4, 2))
+        tau = pid.update(r.tolist(), [0.0, 0.0], y.tolist(), v.tolist(), ff.tolist())
+        # b = 1: no setpoint shaping; tau = Kp e + Ki int(e) + Kd (0 - v) + ff, integrated after the output.
+        e = r - y
+        np.testing.assert_allclose(tau, 100.0 * e + 50.0 * integral - 5.0 * v + ff, rtol=1e-12)
+        integral += e * 0.001
+    np.testing.assert_allclose(pid.integral, integral, rtol=1e-12)
