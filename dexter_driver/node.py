@@ -24,7 +24,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 from geometry_msgs.msg import PoseStamped
 import rclpy
 from rclpy.callback_groups import ReentrantCallbackGroup
-from rclpy.executors import SingleThreadedExecutor
+from rclpy.impl.implementation_singleton import rclpy_implementation
 from rclpy.node import Node
 from rclpy.qos import QoSProfile, ReliabilityPolicy, HistoryPolicy
 from rosgraph_msgs.msg import Clock
@@ -107,14 +107,14 @@ class DriverNode(Node):
         self._state_msg = JointState(name=list(self.model.joint_names))
         self._pose_msg = PoseStamped()
         self._pose_msg.header.frame_id = "base_link"
-        # joint_command is taken by the servo loop thread itself, from a node of its own with its own
-        # executor: no hand-over to the executor thread between a state and the command answering it.
+        # joint_command is taken by the servo loop thread itself, from a node of its own that no executor
+        # spins: no hand-over between threads from a state to the command answering it. The loop waits
+        # for a command on a wait set of that one subscription, built once.
         self._servo_node = rclpy.create_node("dexter_driver_servo", namespace=self.get_namespace(),
                                              context=self.context)
         self._command_sub = self._servo_node.create_subscription(JointCommand, "joint_command", self._on_command,
                                                                  RELIABLE)
-        self._servo_executor = SingleThreadedExecutor(context=self.context)
-        self._servo_executor.add_node(self._servo_node)
+        self._command_wait_set = rclpy_implementation.WaitSet(1, 0, 0, 0, 0, 0, self.context.handle)
         self._last_command_ns = -1
         self._running = True
         self.loop_cpu_s = 0.0
@@ -169,6 +169,14 @@ class DriverNode(Node):
                 return
             self._on_command(taken[0])
 
+    def _wait_for_command(self, timeout_s):
+        """Block (GIL released) until a joint_command is ready to take or ``timeout_s`` wall s pass."""
+        wait_set = self._command_wait_set
+        with self._command_sub.handle, self.context.handle:
+            wait_set.clear_entities()
+            wait_set.add_subscription(self._command_sub.handle)
+            wait_set.wait(int(timeout_s * 1e9))
+
     def _busy_or_closing(self):
         return self.book.busy() or not self._running
 
@@ -187,7 +195,8 @@ class DriverNode(Node):
             remaining = deadline - time.monotonic()
             if remaining <= 0.0:
                 break
-            self._servo_executor.spin_once(timeout_sec=min(remaining, 0.01))
+            self._wait_for_command(min(remaining, 0.01))
+            self._take_commands()
 
     def _publish_state(self, m):
         if not self.context.ok():
@@ -394,7 +403,6 @@ class DriverNode(Node):
         self._running = False
         self.book.wake()
         self._thread.join(timeout=2.0)
-        self._servo_executor.shutdown()
         self._servo_node.destroy_node()
         self._stop_read_server()
         if self._share is not None:
