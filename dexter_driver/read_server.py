@@ -24,6 +24,8 @@ import sys
 
 from dexter_common.ros_env import ensure_localhost_discovery
 
+from .readings import fill_read_arm_c, fill_read_arm_q, fill_unavailable
+
 #: Node name of the helper (the services keep the driver's names).
 NODE_NAME = "dexter_driver_read"
 #: Wall ns between checks for shutdown while no request arrives.
@@ -60,8 +62,6 @@ class ReadServer:
 
         from dexter_interfaces.srv import ReadArmC, ReadArmQ
 
-        from .readings import fill_read_arm_c, fill_read_arm_q
-
         self.node = node
         self.reader = reader
         self.model = model
@@ -74,8 +74,6 @@ class ReadServer:
 
     def answer(self, service, fill):
         """Take and answer every pending request of ``service``."""
-        from .readings import fill_unavailable
-
         while True:
             with service.handle:
                 taken = service.handle.service_take_request(service.srv_type.Request)

@@ -143,3 +143,41 @@ def test_read_server_node_serves_the_reads_from_the_driver_itself(ros, client):
         assert ("dexter_driver_read", "/inline") not in client.node.get_node_names_and_namespaces()
     finally:
         assert driver.stop() == 0, driver.output()
+
+
+def test_the_read_server_loop_answers_and_reports_a_stopped_servo_loop(ros, client):
+    """The helper's wait loop in this process, on a shared state written here."""
+    import threading
+
+    from rclpy.context import Context
+
+    from dexter_driver.read_server import ReadServer
+    from dexter_driver.state_share import StateReader, StateWriter
+
+    context = Context()
+    ros.init(context=context)
+    writer = StateWriter(MODEL.n)
+    q = MODEL.home + np.radians(1.0)
+    writer.write(7.25, q)
+    node = ros.create_node("read_server_under_test", namespace="/loop_test", context=context,
+                           start_parameter_services=False)
+    server = ReadServer(node, StateReader(writer.fd, MODEL.n), MODEL)
+    thread = threading.Thread(target=server.spin, daemon=True)
+    thread.start()
+    try:
+        answer = client.call(ReadArmQ, "/loop_test/read_arm_q")
+        assert answer.success and "t = 7.250 s" in answer.message
+        np.testing.assert_allclose(answer.q, MODEL.to_user(q), atol=1e-9)
+        c = client.call(ReadArmC, "/loop_test/read_arm_c")
+        np.testing.assert_allclose(c.p, MODEL.pose(q), atol=1e-9)
+        writer.mark_stopped()
+        stopped = client.call(ReadArmQ, "/loop_test/read_arm_q")
+        assert not stopped.success and "servo loop stopped" in stopped.message
+        assert np.isnan(stopped.q).all()
+        assert server.answered == 3
+    finally:
+        context.try_shutdown()
+        thread.join(timeout=2.0)
+        node.destroy_node()
+        writer.close()
+    assert not thread.is_alive()  # the loop ends with its context
