@@ -377,7 +377,7 @@ class DriverNode(Node):
         stats = self.core.stats
         status = DiagnosticStatus(level=DiagnosticStatus.OK, name=f"{self.get_fully_qualified_name()}: servo loop",
                                   message=f"{self.p['mode']} mode", hardware_id="dexter-sim")
-        if stats.watchdog_trips or self.pacer.overruns:
+        if stats.watchdog_trips or self.pacer.overruns or self.read_server_restarts:
             status.level = DiagnosticStatus.WARN
         values = {
             "sim_time_s": f"{self.core.time:.3f}",

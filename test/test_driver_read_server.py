@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from diagnostic_msgs.msg import DiagnosticArray
+from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from sensor_msgs.msg import JointState
 
 from dexter_interfaces.msg import JointCommand
@@ -103,6 +103,9 @@ def test_a_killed_read_server_is_restarted(driver, client):
     assert new_pid != pid and running(new_pid)
     assert call_until_answered(client, ReadArmQ, "/dexter/read_arm_q").success
     assert "read server" in driver.output() and "restarting" in driver.output()
+    levels = [status.level for array in diagnostics[-3:] for status in array.status
+              if status.name.startswith("/dexter/dexter_driver:")]
+    assert levels and all(level == DiagnosticStatus.WARN for level in levels)
 
 
 def second_driver(namespace, **params):
