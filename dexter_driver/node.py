@@ -254,7 +254,11 @@ class DriverNode(Node):
         return fill_read_arm_c(self.model, m.time, m.position, response)
 
     def _start_read_server(self):
-        """Start the read-service process on the shared encoder reading (same namespace and config)."""
+        """Start the read-service process on the shared encoder reading (same namespace and config).
+
+        Linux sends the helper its parent-death signal when the *thread* that started it ends; the
+        entry point starts and restarts it from the main thread (construction, executor timers).
+        """
         args = [sys.executable, "-m", "dexter_driver.read_server", "--state-fd", str(self._share.fd),
                 "--parent-pid", str(os.getpid()), "--ros-args", "-r", f"__ns:={self.get_namespace()}",
                 "-r", f"__node:={READ_SERVER_NODE}", "-p", f"config:={self.config_name}"]
