@@ -202,7 +202,10 @@ def main(argv=None):
                         help="how many of the same poses ikpy solves, per start (default 1000; it takes ~20 ms each)")
     parser.add_argument("--no-ikpy", action="store_true", help="skip ikpy")
     parser.add_argument("--no-home", action="store_true", help="skip the 'cold, home' rows (seed library off)")
+    parser.add_argument("--quick", action="store_true", help="shorter run: 1000 poses, 200 for ikpy")
     args = parser.parse_args(argv)
+    if args.quick:
+        args.count, args.ikpy_count = min(args.count, 1000), min(args.ikpy_count, 200)
     os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
 
     model = RobotModel.from_yaml("dexter")
