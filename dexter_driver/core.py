@@ -270,10 +270,10 @@ class DriverCore:
         if self._pending is not None:  # unlocked peek: a new command is at worst seen one step later
             self._take_pending(q_meas)
         horizon = self._horizon
-        if horizon is not None and horizon.hold_after and t > horizon.times[-1]:
+        if horizon is not None and horizon.hold_after and t > horizon.end_time:
             self._enter_hold(horizon.position[-1])
             horizon = None
-        elif horizon is not None and t > horizon.times[-1] + self.command_timeout:
+        elif horizon is not None and t > horizon.end_time + self.command_timeout:
             self.stats.watchdog_trips += 1
             self.watchdog_tripped = True
             self._enter_hold(q_meas)

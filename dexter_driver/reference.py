@@ -36,6 +36,7 @@ class Horizon:
     effort: np.ndarray
     motion_id: int = 0
     hold_after: bool = False
+    end_time: float = field(init=False)
     _rows: np.ndarray = field(init=False, repr=False)
     _times: list = field(init=False, repr=False)
 
@@ -44,10 +45,16 @@ class Horizon:
         # contiguous (6, n) block, which one small matrix product interpolates.
         self._rows = np.ascontiguousarray(np.stack([self.position, self.velocity, self.effort], axis=1))
         self._times = self.times.tolist()
+        self.end_time = self._times[-1]
         self._last = (self.position[-1].tolist(), [0.0] * self.position.shape[1], self.effort[-1].tolist())
 
     def sample_lists(self, t):
-        """As :meth:`sample`, as three lists of floats (the servo loop's fast path)."""
+        """Reference at sim time ``t`` as three lists of floats (the servo loop's fast path).
+
+        Cubic Hermite on position and velocity, linear on effort; before the
+        first sample the first sample, after the last the last position at
+        rest with the last effort.
+        """
         times = self._times
         if t <= times[0]:
             return tuple(self._rows[0].tolist())
@@ -68,22 +75,8 @@ class Horizon:
         return tuple((coefficients @ block).tolist())
 
     def sample(self, t):
-        """Reference (position, velocity, effort) at sim time ``t``; clamped outside the horizon."""
-        times = self.times
-        if t <= times[0]:
-            return self.position[0], self.velocity[0], self.effort[0]
-        if t >= times[-1]:
-            return self.position[-1], np.zeros_like(self.velocity[-1]), self.effort[-1]
-        k = int(np.searchsorted(times, t, side="right")) - 1
-        h = times[k + 1] - times[k]
-        s = (t - times[k]) / h
-        p0, p1 = self.position[k], self.position[k + 1]
-        v0, v1 = self.velocity[k] * h, self.velocity[k + 1] * h
-        s2, s3 = s * s, s * s * s
-        position = (2 * s3 - 3 * s2 + 1) * p0 + (s3 - 2 * s2 + s) * v0 + (-2 * s3 + 3 * s2) * p1 + (s3 - s2) * v1
-        velocity = ((6 * s2 - 6 * s) * p0 + (3 * s2 - 4 * s + 1) * v0 + (-6 * s2 + 6 * s) * p1 + (3 * s2 - 2 * s) * v1) / h
-        effort = self.effort[k] + s * (self.effort[k + 1] - self.effort[k])
-        return position, velocity, effort
+        """Reference (position, velocity, effort) at sim time ``t`` as arrays; clamped outside the horizon."""
+        return tuple(np.array(values) for values in self.sample_lists(t))
 
 
 def validate_horizon(times, position, velocity, effort, lower, upper, effort_limit):

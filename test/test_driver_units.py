@@ -333,15 +333,34 @@ def test_pacer_refuses_a_group_of_zero_steps():
         Pacer(0.001, fast=False, idle_rtf=0.0, max_catch_up_steps=10, steps_per_wakeup=0)
 
 
-def test_horizon_fast_path_equals_the_array_interpolation():
+def hermite_reference(times, p, v, e, t):
+    """Cubic Hermite on (p, v), linear on e, written out per segment: the textbook form."""
+    if t <= times[0]:
+        return p[0], v[0], e[0]
+    if t >= times[-1]:
+        return p[-1], np.zeros_like(v[-1]), e[-1]
+    k = int(np.searchsorted(times, t, side="right")) - 1
+    h = times[k + 1] - times[k]
+    s = (t - times[k]) / h
+    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
+    d00, d10, d01, d11 = 6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1, -6 * s**2 + 6 * s, 3 * s**2 - 2 * s
+    position = h00 * p[k] + h10 * h * v[k] + h01 * p[k + 1] + h11 * h * v[k + 1]
+    velocity = (d00 * p[k] + d10 * h * v[k] + d01 * p[k + 1] + d11 * h * v[k + 1]) / h
+    return position, velocity, e[k] + s * (e[k + 1] - e[k])
+
+
+def test_horizon_interpolation_equals_the_textbook_hermite_on_both_paths():
     rng = np.random.default_rng(11)
     times = np.cumsum(rng.uniform(0.002, 0.01, 6))
     p, v, e = rng.normal(size=(6, 8)), rng.normal(size=(6, 8)), rng.normal(size=(6, 8))
     h = Horizon(times, p, v, e)
+    assert h.end_time == times[-1]
     for t in np.concatenate([[times[0] - 1.0, times[-1] + 1.0], times, rng.uniform(times[0], times[-1], 50)]):
         fast = h.sample_lists(float(t))
-        for a, b in zip(fast, h.sample(float(t))):
+        for a, b in zip(fast, hermite_reference(times, p, v, e, float(t))):
             np.testing.assert_allclose(a, b, rtol=0, atol=1e-12)
+        for a, b in zip(h.sample(float(t)), fast):
+            np.testing.assert_array_equal(a, b)
 
 
 def test_pid_on_lists_matches_the_seed_law_without_saturation():
