@@ -56,15 +56,6 @@ ORIENT_TARGET_DEG = 0.01
 MIN_OFFSET_M = 0.020
 
 
-def settings_for(model):
-    """The planner node's default settings (from the config)."""
-    limits = model.config["limits"]
-    return PlannerSettings(sample_period_s=0.01,
-                           max_cartesian_speed_m_s=float(limits["max_cartesian_speed_m_s"]),
-                           max_angular_speed_rad_s=math.radians(float(limits["max_angular_speed_deg_s"])),
-                           max_joint_step_rad=math.radians(3.0))
-
-
 def unit(rng):
     v = rng.normal(size=3)
     return v / np.linalg.norm(v)
@@ -166,7 +157,7 @@ def main(argv=None):
     started = time.perf_counter()
     ik = IKSolver(model)
     ik_build = time.perf_counter() - started
-    settings = settings_for(model)
+    settings = PlannerSettings.from_config(model.config)
     lines, skipped = make_lines(model, ik, count, args.seed)
 
     results, refusals = [], []

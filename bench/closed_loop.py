@@ -16,7 +16,6 @@ Used by ``bench/bench_control.py``; it can also be imported on its own::
 No ROS import anywhere in this module.
 """
 
-import math
 import sys
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -56,15 +55,6 @@ class Setup:
         self.dynamics.close()
 
 
-def planner_settings(model):
-    """The planner node's default settings, from the config (as ``dexter_planner`` builds them)."""
-    limits = model.config["limits"]
-    return PlannerSettings(sample_period_s=0.01,
-                           max_cartesian_speed_m_s=float(limits["max_cartesian_speed_m_s"]),
-                           max_angular_speed_rad_s=math.radians(float(limits["max_angular_speed_deg_s"])),
-                           max_joint_step_rad=math.radians(3.0))
-
-
 def make_setup(mode="pd_gravity", payload=False, controller_knows_payload=None, model=None):
     """Driver core + tracker configured like the nodes' defaults.
 
@@ -91,7 +81,8 @@ def make_setup(mode="pd_gravity", payload=False, controller_knows_payload=None, 
                       float(c["cartesian_gain_1_s"]), float(c["status_period_s"]),
                       float(c["cartesian_position_gain"]))
     decimation = max(1, int(round(core.rate / rate)))
-    return Setup(model, core, tracker, dynamics, mode, payload, knows, decimation, planner_settings(model))
+    return Setup(model, core, tracker, dynamics, mode, payload, knows, decimation,
+                 PlannerSettings.from_config(model.config))
 
 
 @dataclass

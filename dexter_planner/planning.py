@@ -48,6 +48,18 @@ class PlannerSettings:
     final_orientation_tolerance_deg: float = 0.001
     final_elbow_tolerance_deg: float = 0.01
 
+    @classmethod
+    def from_config(cls, config):
+        """The defaults of a robot configuration: its ``planner`` and ``limits`` sections (as the planner node)."""
+        planner, limits = config["planner"], config["limits"]
+        return cls(
+            sample_period_s=1.0 / float(planner["sample_rate_hz"]),
+            default_profile=planner["default_profile"],
+            max_cartesian_speed_m_s=float(limits["max_cartesian_speed_m_s"]),
+            max_angular_speed_rad_s=math.radians(float(limits["max_angular_speed_deg_s"])),
+            max_joint_step_rad=math.radians(float(planner["max_joint_step_deg"])),
+        )
+
 
 @dataclass
 class Plan:

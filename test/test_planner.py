@@ -137,3 +137,15 @@ def test_node_answers_a_request_with_a_valid_trajectory(ros, client):
         assert refusal.state == MotionStatus.REJECTED and "J7" in refusal.message
     finally:
         assert planner.stop() == 0, planner.output()
+
+
+def test_planner_settings_from_the_config_are_the_node_defaults():
+    from dexter_planner.planning import PlannerSettings
+
+    settings = PlannerSettings.from_config(MODEL.config)
+    assert settings.sample_period_s == pytest.approx(1.0 / MODEL.config["planner"]["sample_rate_hz"])
+    assert settings.default_profile == MODEL.config["planner"]["default_profile"]
+    assert settings.max_cartesian_speed_m_s == MODEL.config["limits"]["max_cartesian_speed_m_s"]
+    assert settings.max_angular_speed_rad_s == pytest.approx(
+        math.radians(MODEL.config["limits"]["max_angular_speed_deg_s"]))
+    assert settings.max_joint_step_rad == pytest.approx(math.radians(MODEL.config["planner"]["max_joint_step_deg"]))
