@@ -62,7 +62,11 @@ def time_calls(fn, count):
     return cpu, wall
 
 
-def bench_core(model, rate, steps):
+def bench_core(model, rate, steps, part_calls):
+    """``core.step()`` per call, then the parts of one step, each timed in its own loop (thread CPU, median us).
+
+    Returns (cpu ns, wall ns, {part: median us}).
+    """
     from dexter_driver.core import DriverCore
 
     core = DriverCore(model, control_rate_hz=rate)
@@ -70,19 +74,6 @@ def bench_core(model, rate, steps):
         for _ in range(500):
             core.step()
         cpu, wall = time_calls(core.step, steps)
-    finally:
-        core.close()
-    return cpu, wall
-
-
-def bench_breakdown(model, rate, count):
-    """The parts of one step, each timed in its own loop (thread CPU, median us)."""
-    from dexter_driver.core import DriverCore
-
-    core = DriverCore(model, control_rate_hz=rate)
-    try:
-        for _ in range(200):
-            core.step()
         q = core.sim.positions()
         qm, qdm = core.encoders.read(q)
         torque = core.pid.update(core._hold, core._zeros, qm, qdm, core._zeros)
@@ -92,13 +83,10 @@ def bench_breakdown(model, rate, count):
             "pid.update()": lambda: core.pid.update(core._hold, core._zeros, qm, qdm, core._zeros),
             "sim.step() (set torques + stepSimulation)": lambda: core.sim.step(torque),
         }
-        out = {}
-        for name, fn in parts.items():
-            cpu, _ = time_calls(fn, count)
-            out[name] = float(np.median(cpu)) / 1e3
+        breakdown = {name: float(np.median(time_calls(fn, part_calls)[0])) / 1e3 for name, fn in parts.items()}
     finally:
         core.close()
-    return out
+    return cpu, wall, breakdown
 
 
 def bench_node(rate, windows, publish_calls, mode="fast"):
@@ -182,8 +170,8 @@ def main():
     rates = (1000.0, 3000.0)
     core_res, breakdown, node_res = {}, {}, {}
     for rate in rates:
-        core_res[rate] = bench_core(model, rate, steps)
-        breakdown[rate] = bench_breakdown(model, rate, max(2000, steps // 10))
+        cpu, wall, breakdown[rate] = bench_core(model, rate, steps, max(2000, steps // 10))
+        core_res[rate] = (cpu, wall)
     for rate in rates:
         node_res[rate] = bench_node(rate, windows, publish_calls)
     realtime = bench_node(1000.0, windows, publish_calls, mode="realtime")

@@ -16,6 +16,8 @@ from rclpy.task import Future
 
 from dexter_interfaces.msg import MotionStatus
 
+#: State of a motion that the planner and controller have not accepted yet.
+PENDING = -1
 TERMINAL_STATES = {
     MotionStatus.SUCCEEDED, MotionStatus.ABORTED, MotionStatus.PREEMPTED, MotionStatus.STOPPED, MotionStatus.REJECTED,
 }
@@ -37,7 +39,7 @@ class MotionRecord:
     watchdog_trips: int = 0
     request: object = None
     sent_at: float = 0.0
-    state: int = -1
+    state: int = PENDING
     message: str = ""
     progress: float = 0.0
     accepted: Future = field(default_factory=Future)
@@ -57,12 +59,12 @@ class MotionBook:
     def has_pending(self):
         """True while a request waits for the planner and controller."""
         with self._cv:
-            return self._current is not None and self._current.state == -1
+            return self._current is not None and self._current.state == PENDING
 
     def lockstep_active(self):
         """True while an accepted motion runs (the controller commands the driver)."""
         with self._cv:
-            return self._current is not None and self._current.state not in (-1, *TERMINAL_STATES)
+            return self._current is not None and self._current.state not in (PENDING, *TERMINAL_STATES)
 
     def busy(self):
         """True while a motion is pending or running."""
@@ -107,6 +109,12 @@ class MotionBook:
             self._cv.notify_all()
             return record
 
+    def _accept(self, record, state, message):
+        record.state = state
+        record.message = message
+        record.accepted.set_result(True)
+        self._cv.notify_all()
+
     def _close(self, record, state, message):
         record.state = state
         record.message = message
@@ -127,11 +135,8 @@ class MotionBook:
             record.progress = status.progress
             if status.state in TERMINAL_STATES:
                 self._close(record, status.state, status.message or STATE_NAMES[status.state])
-            elif record.state == -1:
-                record.state = status.state
-                record.message = status.message
-                record.accepted.set_result(True)
-                self._cv.notify_all()
+            elif record.state == PENDING:
+                self._accept(record, status.state, status.message)
             else:
                 record.state = status.state
             return record
@@ -141,12 +146,9 @@ class MotionBook:
         first, from a controller whose status publisher the driver has not matched yet)."""
         with self._cv:
             record = self._current
-            if record is None or record.motion_id != motion_id or record.state != -1:
+            if record is None or record.motion_id != motion_id or record.state != PENDING:
                 return
-            record.state = MotionStatus.ACCEPTED
-            record.message = message
-            record.accepted.set_result(True)
-            self._cv.notify_all()
+            self._accept(record, MotionStatus.ACCEPTED, message)
 
     def stop(self, message):
         """End the current motion as stopped; returns its id, or None."""
@@ -161,7 +163,7 @@ class MotionBook:
         """The pending request to publish again (a node that joined late may have missed it), or None."""
         with self._cv:
             record = self._current
-            if record is None or record.state != -1 or record.request is None or now < record.sent_at + interval:
+            if record is None or record.state != PENDING or record.request is None or now < record.sent_at + interval:
                 return None
             record.sent_at = now
             return record.request
@@ -172,12 +174,12 @@ class MotionBook:
             record = self._current
             if record is None:
                 return False
-            if record.state == -1 and now > record.deadline:
+            if record.state == PENDING and now > record.deadline:
                 self._close(record, MotionStatus.ABORTED,
                             f"no answer from the planner and controller within {response_timeout:.1f} s "
                             "(are dexter_planner and dexter_controller running?); the arm did not move")
                 return True
-            if record.state != -1 and watchdog_trips > record.watchdog_trips:
+            if record.state != PENDING and watchdog_trips > record.watchdog_trips:
                 self._close(record, MotionStatus.ABORTED,
                             "controller stopped sending joint_command during the motion; arm holding position")
                 return True

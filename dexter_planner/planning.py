@@ -220,9 +220,11 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
                          duration=duration)
     times = _sample_times(duration, settings.sample_period_s)
     Q = np.empty((times.size, model.n))
+    path_s = np.empty(times.size)
     q = q_start.copy()
     for k, t in enumerate(times):
         sample = line.sample(t)
+        path_s[k] = sample.s
         T = np.eye(4)
         T[:3, :3], T[:3, 3] = sample.R, sample.p
         elbow = elbow_start + sample.s * elbow_delta
@@ -244,7 +246,7 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
         q = solution.q
         Q[k] = q
     if j0_goal is not None:
-        Q[:, 0] = q_start[0] + np.array([line.sample(t).s for t in times]) * j0_delta
+        Q[:, 0] = q_start[0] + path_s * j0_delta
         Q[-1, 0] = j0_goal
     QD = np.gradient(Q, times, axis=0, edge_order=2)
     QDD = np.gradient(QD, times, axis=0, edge_order=2)
