@@ -84,6 +84,20 @@ class RosClient:
             raise TimeoutError(f"service {name} did not answer within {timeout} s")
         return future.result()
 
+    def call_until_answered(self, srv_type, name, timeout=30.0, attempt_timeout=5.0):
+        """Call a read-only service until an answer arrives, for the first call to a just-started server.
+
+        DDS can drop the response of a call made while a new client and server are still matching
+        their endpoints; a read is safe to repeat. Never for moves, which must not be sent twice.
+        """
+        last = None
+        for _ in range(max(1, int(timeout / attempt_timeout))):
+            try:
+                return self.call(srv_type, name, timeout=attempt_timeout)
+            except TimeoutError as error:
+                last = error
+        raise last
+
     def collect(self, msg_type, topic, depth=1000):
         """Subscribe and keep every message received in a list (returned)."""
         from rclpy.qos import QoSProfile, ReliabilityPolicy

@@ -26,7 +26,7 @@ def driver(ros):
 @pytest.fixture
 def states(driver, client):
     received = client.collect(JointState, "/dexter/joint_states")
-    client.call(ReadArmQ, "/dexter/read_arm_q")
+    client.call_until_answered(ReadArmQ, "/dexter/read_arm_q")
     wait_until(lambda: len(received) > 5, 30, what="joint_states")
     return received
 

@@ -46,17 +46,6 @@ def running(pid):
     return "\nState:\tZ" not in status
 
 
-def call_until_answered(client, srv_type, name, timeout=30.0):
-    """Call until a response arrives (a restarted server is discovered again within seconds)."""
-    last = None
-    for _ in range(int(timeout / 5)):
-        try:
-            return client.call(srv_type, name, timeout=5.0)
-        except TimeoutError as error:
-            last = error
-    raise last
-
-
 @pytest.fixture(scope="module")
 def driver(ros):
     node = NodeProcess("dexter_driver", {"mode": "fast", "fast_idle_rtf": 2.0})
@@ -66,7 +55,7 @@ def driver(ros):
 
 def test_reads_come_from_a_helper_process_in_the_driver_namespace(driver, client):
     diagnostics = client.collect(DiagnosticArray, "/diagnostics")
-    response = client.call(ReadArmQ, "/dexter/read_arm_q")
+    response = client.call_until_answered(ReadArmQ, "/dexter/read_arm_q")  # the first call to this driver
     assert response.success
     np.testing.assert_allclose(response.q, HOME_DEG, atol=0.01)
     pid = read_server_pid(client, diagnostics)
@@ -101,7 +90,7 @@ def test_a_killed_read_server_is_restarted(driver, client):
                what="a restart in the diagnostics")
     new_pid = read_server_pid(client, diagnostics)
     assert new_pid != pid and running(new_pid)
-    assert call_until_answered(client, ReadArmQ, "/dexter/read_arm_q").success
+    assert client.call_until_answered(ReadArmQ, "/dexter/read_arm_q").success
     assert "read server" in driver.output() and "restarting" in driver.output()
     levels = [status.level for array in diagnostics[-3:] for status in array.status
               if status.name.startswith("/dexter/dexter_driver:")]
@@ -119,7 +108,7 @@ def test_the_read_server_ends_with_a_crashed_driver(ros, client):
     driver = second_driver("/crashing")
     try:
         pid = read_server_pid(client, diagnostics, node="/crashing/dexter_driver")
-        assert call_until_answered(client, ReadArmQ, "/crashing/read_arm_q").success  # namespace passed on
+        assert client.call_until_answered(ReadArmQ, "/crashing/read_arm_q").success  # namespace passed on
         os.kill(driver.process.pid, signal.SIGKILL)  # the driver alone, as a crash: no clean-up runs
         wait_until(lambda: not running(pid), 15, what="the read server to exit")
     finally:
@@ -138,7 +127,7 @@ def test_read_server_node_serves_the_reads_from_the_driver_itself(ros, client):
     diagnostics = client.collect(DiagnosticArray, "/diagnostics")
     driver = second_driver("/inline", read_server="node")
     try:
-        response = call_until_answered(client, ReadArmQ, "/inline/read_arm_q")
+        response = client.call_until_answered(ReadArmQ, "/inline/read_arm_q")
         assert response.success
         np.testing.assert_allclose(response.q, HOME_DEG, atol=0.01)
         wait_until(lambda: diagnostics_value(diagnostics, "read_server", "/inline/dexter_driver") == "node", 30,
