@@ -207,11 +207,9 @@ class Tracker:
         over = np.abs(errors) > self.tolerances.path
         if np.any(over):
             j = int(np.argmax(over))
-            status = self._status(ABORTED, errors, f"path tolerance violated: J{j} tracking error "
-                                  f"{math.degrees(errors[j]):.3f} deg > {math.degrees(self.tolerances.path[j]):.3f} deg;"
-                                  " arm holding")
-            self.motion = None
-            return Command(hold=True), status
+            return self._end(ABORTED, errors, f"path tolerance violated: J{j} tracking error "
+                             f"{math.degrees(errors[j]):.3f} deg > {math.degrees(self.tolerances.path[j]):.3f} deg;"
+                             " arm holding")
         if tau >= m.trajectory.duration:
             inside, detail = self._goal_reached(m, Q[0], q, qd)
             if not inside:
@@ -219,14 +217,10 @@ class Tracker:
             elif m.settled_since is None:
                 m.settled_since = t
             if inside and t - m.settled_since >= self.tolerances.settle_time - 1e-9:
-                status = self._status(SUCCEEDED, errors, f"goal reached: {detail}")
-                self.motion = None
-                return Command(hold=True, hold_position=Q[0].copy()), status
+                return self._end(SUCCEEDED, errors, f"goal reached: {detail}", hold_position=Q[0].copy())
             if tau > m.trajectory.duration + self.tolerances.goal_time:
-                status = self._status(ABORTED, errors, f"goal not reached {self.tolerances.goal_time:.1f} s after the "
-                                      f"planned end: {detail}; arm holding")
-                self.motion = None
-                return Command(hold=True), status
+                return self._end(ABORTED, errors, f"goal not reached {self.tolerances.goal_time:.1f} s after the "
+                                 f"planned end: {detail}; arm holding")
         effort = self._horizon_feedforward(Q, QD, QDD)
         command = Command(self.offsets.copy(), Q, QD, effort)
         status = None
@@ -234,6 +228,12 @@ class Tracker:
             m.last_status = t
             status = self._status(EXECUTING, errors, "executing")
         return command, status
+
+    def _end(self, state, errors, message, hold_position=None):
+        """End the motion: a hold command (at ``hold_position``, default the measured one) and its final status."""
+        status = self._status(state, errors, message)
+        self.motion = None
+        return Command(hold=True, hold_position=hold_position), status
 
     def _horizon_feedforward(self, Q, QD, QDD):
         """Feed-forward of the horizon: exact for the first two samples (the ones the driver uses
