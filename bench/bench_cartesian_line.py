@@ -48,7 +48,7 @@ from dexter_model.pose import rotation_error  # noqa: E402
 from dexter_planner.cartesian import CartesianLine  # noqa: E402
 from dexter_planner.ik import IKSolver  # noqa: E402
 from dexter_planner.planning import PlannerSettings, plan_cartesian_move  # noqa: E402
-from dexter_planner.trajectory import SampledTrajectory  # noqa: E402
+from dexter_model.trajectory import SampledTrajectory  # noqa: E402
 from _report import segment_distance, table  # noqa: E402
 
 LINE_TARGET_MM = 0.05

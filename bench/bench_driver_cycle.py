@@ -67,7 +67,7 @@ def bench_core(model, rate, steps, part_calls):
 
     Returns (cpu ns, wall ns, {part: median us}).
     """
-    from dexter_driver.core import DriverCore
+    from dexter_driver.hardware.core import DriverCore
 
     core = DriverCore(model, control_rate_hz=rate)
     try:

@@ -36,7 +36,7 @@ import numpy as np
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from dexter_driver.core import DriverCore  # noqa: E402
+from dexter_driver.hardware.core import DriverCore  # noqa: E402
 from dexter_model import RobotModel  # noqa: E402
 from _report import table  # noqa: E402
 

@@ -28,7 +28,7 @@ if str(ROOT) not in sys.path:
 
 from dexter_control.dynamics import DynamicsModel  # noqa: E402
 from dexter_control.tracking import ABORTED, SUCCEEDED, Tolerances, Tracker  # noqa: E402
-from dexter_driver.core import DriverCore  # noqa: E402
+from dexter_driver.hardware.core import DriverCore  # noqa: E402
 from dexter_model import RobotModel  # noqa: E402
 from dexter_planner.planning import PlannerSettings, plan_cartesian_move, plan_joint_move  # noqa: E402
 

@@ -56,6 +56,9 @@ payload:
   com_mm: [0.0, 0.0, 50.0]          # in the end-effector frame
   radius_mm: 40.0
 
+# Gravity along -z of the world (base z axis up), m/s^2: the simulation and the controller's model.
+gravity_m_s2: 9.81
+
 # Where DH frame 0 sits above the simulated floor (the arm reaches 1050 mm in every direction).
 mount_height_mm: 1200.0
 

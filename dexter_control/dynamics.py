@@ -7,7 +7,7 @@ controller would know it through its identified model.
 
 import pybullet
 
-from dexter_driver.urdf import build_urdf, load_into_pybullet
+from dexter_model.urdf import build_urdf, load_into_pybullet
 
 
 class DynamicsModel:
@@ -24,7 +24,7 @@ class DynamicsModel:
     def __init__(self, model, payload=False):
         self.n = model.n
         self.client = pybullet.connect(pybullet.DIRECT)
-        pybullet.setGravity(0.0, 0.0, -9.81, physicsClientId=self.client)
+        pybullet.setGravity(0.0, 0.0, -model.gravity, physicsClientId=self.client)
         self.body = load_into_pybullet(pybullet, self.client, build_urdf(model, payload=payload), [0.0, 0.0, 0.0])
         self._zeros = [0.0] * self.n
 

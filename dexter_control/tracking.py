@@ -9,7 +9,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from dexter_planner.trajectory import SampledTrajectory
+from dexter_model.trajectory import SampledTrajectory
 
 from .laws import OperationalSpaceCorrection, feedforward, task_error
 

@@ -47,7 +47,7 @@ from .parameters import driver_parameters
 from .read_server import NODE_NAME as READ_SERVER_NODE
 from .readings import fill_read_arm_c, fill_read_arm_q
 from . import state_share
-from .urdf import build_urdf
+from dexter_model.urdf import build_urdf
 from .validation import check_cartesian_goal, check_joint_goal
 
 #: Wall seconds between publications of a request that no one has answered yet.

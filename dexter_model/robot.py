@@ -12,6 +12,8 @@ from .config import load_config
 from .elbow import elbow_geometry
 from .pose import transform_to_pose
 
+#: Gravity, m/s^2, when a configuration names none (``gravity_m_s2``).
+DEFAULT_GRAVITY_M_S2 = 9.81
 REVOLUTE = "revolute"
 PRISMATIC = "prismatic"
 
@@ -82,6 +84,8 @@ class RobotModel:
             (elbow["shoulder_frame"], elbow["elbow_frame"], elbow["wrist_frame"]) if elbow else None
         )
         self.home = self.from_user(config["home"]) if "home" in config else np.zeros(self.n)
+        #: Magnitude of gravity along -z of the world (the base z axis points up), m/s^2.
+        self.gravity = float(config.get("gravity_m_s2", DEFAULT_GRAVITY_M_S2))
 
     @classmethod
     def from_yaml(cls, name_or_path="dexter"):

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.spatial.transform import Rotation
 
-from .trajectory import (QUINTIC_PEAK_ACCELERATION, QUINTIC_PEAK_VELOCITY, checked_duration,
-                         quintic_law)
+from .timing import (QUINTIC_PEAK_ACCELERATION, QUINTIC_PEAK_VELOCITY, checked_duration,
+                     quintic_law)
 
 __all__ = ["CartesianSample", "CartesianLine", "axis_angle_matrix"]
 

@@ -14,7 +14,8 @@ import numpy as np
 from dexter_model.pose import rotation_error, wrap_angle
 
 from .cartesian import CartesianLine
-from .trajectory import QUINTIC_PEAK_VELOCITY, Quintic, Trapezoidal, scaled_limits, time_scale_factor
+from .timing import QUINTIC_PEAK_VELOCITY, scaled_limits, time_scale_factor
+from .trajectory import Quintic, Trapezoidal
 
 PROFILES = ("trapezoidal", "quintic")
 

@@ -7,7 +7,7 @@ import pytest
 from scipy.spatial.transform import Rotation
 
 from dexter_planner.cartesian import CartesianLine, CartesianSample, axis_angle_matrix
-from dexter_planner.trajectory import QUINTIC_PEAK_ACCELERATION, QUINTIC_PEAK_VELOCITY
+from dexter_planner.timing import QUINTIC_PEAK_ACCELERATION, QUINTIC_PEAK_VELOCITY
 
 LIMIT_TOL = 1e-9
 

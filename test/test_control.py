@@ -8,7 +8,7 @@ import pytest
 from dexter_control.dynamics import DynamicsModel
 from dexter_control.laws import OperationalSpaceCorrection, feedforward, task_error
 from dexter_control.tracking import ABORTED, ACCEPTED, STOPPED, SUCCEEDED, Tolerances, Tracker
-from dexter_driver.core import DriverCore
+from dexter_driver.hardware.core import DriverCore
 from dexter_model import RobotModel
 from dexter_planner.ik import IKSolver
 from dexter_planner.planning import plan_cartesian_move, plan_joint_move

@@ -3,13 +3,14 @@
 import numpy as np
 import pytest
 
-from dexter_driver.core import DriverCore
-from dexter_driver.encoder import Encoders
-from dexter_driver.loop import Pacer
-from dexter_driver.pid import JointPid, PidGains
-from dexter_driver.reference import Horizon, stop_ramp, validate_horizon
-from dexter_driver.sim import ArmSimulation
-from dexter_driver.urdf import build_urdf
+from dexter_driver.hardware.core import DriverCore
+from dexter_driver.hardware.encoder import Encoders
+from dexter_driver.pacing import Pacer
+from dexter_driver.hardware.pid import JointPid, PidGains
+from dexter_driver.hardware.reference import Horizon, stop_ramp, validate_horizon
+from dexter_driver.hardware.sim import ArmSimulation
+from dexter_model.trajectory import SampledTrajectory
+from dexter_model.urdf import build_urdf
 from dexter_model import RobotModel
 
 
@@ -334,22 +335,18 @@ def test_pacer_refuses_a_group_of_zero_steps():
 
 
 def hermite_reference(times, p, v, e, t):
-    """Cubic Hermite on (p, v), linear on e, written out per segment: the textbook form."""
+    """The suite's vectorised Hermite (the planner's and controller's SampledTrajectory), linear on e."""
     if t <= times[0]:
         return p[0], v[0], e[0]
     if t >= times[-1]:
         return p[-1], np.zeros_like(v[-1]), e[-1]
+    q, qd, _ = SampledTrajectory(times, p, v).sample(t - times[0])
     k = int(np.searchsorted(times, t, side="right")) - 1
-    h = times[k + 1] - times[k]
-    s = (t - times[k]) / h
-    h00, h10, h01, h11 = 2 * s**3 - 3 * s**2 + 1, s**3 - 2 * s**2 + s, -2 * s**3 + 3 * s**2, s**3 - s**2
-    d00, d10, d01, d11 = 6 * s**2 - 6 * s, 3 * s**2 - 4 * s + 1, -6 * s**2 + 6 * s, 3 * s**2 - 2 * s
-    position = h00 * p[k] + h10 * h * v[k] + h01 * p[k + 1] + h11 * h * v[k + 1]
-    velocity = (d00 * p[k] + d10 * h * v[k] + d01 * p[k + 1] + d11 * h * v[k + 1]) / h
-    return position, velocity, e[k] + s * (e[k + 1] - e[k])
+    s = (t - times[k]) / (times[k + 1] - times[k])
+    return q, qd, e[k] + s * (e[k + 1] - e[k])
 
 
-def test_horizon_interpolation_equals_the_textbook_hermite_on_both_paths():
+def test_horizon_interpolation_equals_the_sampled_trajectory_on_both_paths():
     rng = np.random.default_rng(11)
     times = np.cumsum(rng.uniform(0.002, 0.01, 6))
     p, v, e = rng.normal(size=(6, 8)), rng.normal(size=(6, 8)), rng.normal(size=(6, 8))

@@ -8,7 +8,7 @@ import pytest
 from dexter_model import RobotModel
 from dexter_planner.ik import IKSolver
 from dexter_planner.planning import plan_cartesian_move, plan_joint_move
-from dexter_planner.trajectory import SampledTrajectory
+from dexter_model.trajectory import SampledTrajectory
 
 MODEL = RobotModel.from_yaml("dexter")
 REFERENCE_GOAL = np.radians([90, 30, -40, 60, 10, 45, -30, 20])

@@ -6,11 +6,11 @@ import numpy as np
 import pytest
 import scipy.interpolate
 
-from dexter_planner.trajectory import (
-    QUINTIC_PEAK_ACCELERATION, QUINTIC_PEAK_VELOCITY, Cubic, CubicSpline,
-    Quintic, SampledTrajectory, ScaledTrajectory, Trajectory, Trapezoidal,
-    quintic_law, quintic_min_time, scaled_limits, time_scale_factor,
-    trapezoidal_timing)
+from dexter_model.trajectory import SampledTrajectory, Trajectory
+from dexter_planner.timing import (
+    QUINTIC_PEAK_ACCELERATION, QUINTIC_PEAK_VELOCITY, quintic_law, quintic_min_time, scaled_limits,
+    time_scale_factor, trapezoidal_timing)
+from dexter_planner.trajectory import Cubic, CubicSpline, Quintic, ScaledTrajectory, Trapezoidal
 
 # relative slack on limit checks: rounding only
 LIMIT_TOL = 1e-9

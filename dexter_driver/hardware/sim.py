@@ -1,6 +1,6 @@
 """PyBullet simulation of the arm under joint-torque control.
 
-The simulated arm is the "hardware": only :class:`~dexter_driver.encoder.Encoders`
+The simulated arm is the "hardware": only :class:`~dexter_driver.hardware.encoder.Encoders`
 readings of it leave the driver. Frame 0 of the DH model is mounted
 ``mount_height_mm`` above the floor; every pose this class returns is
 expressed in DH frame 0 (base frame).
@@ -11,9 +11,7 @@ import math
 import numpy as np
 import pybullet
 
-from .urdf import build_urdf, dh_fixed_transform, load_into_pybullet
-
-GRAVITY_M_S2 = 9.81
+from dexter_model.urdf import build_urdf, dh_fixed_transform, load_into_pybullet
 
 
 class ArmSimulation:
@@ -40,7 +38,7 @@ class ArmSimulation:
         self.urdf = build_urdf(model, payload=payload)
         self.client = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
         pybullet.resetSimulation(physicsClientId=self.client)
-        pybullet.setGravity(0.0, 0.0, -GRAVITY_M_S2, physicsClientId=self.client)
+        pybullet.setGravity(0.0, 0.0, -model.gravity, physicsClientId=self.client)
         pybullet.setTimeStep(self.time_step, physicsClientId=self.client)
         pybullet.setPhysicsEngineParameter(numSubSteps=0, deterministicOverlappingPairs=1, physicsClientId=self.client)
         mount = np.array([0.0, 0.0, float(model.config.get("mount_height_mm", 0.0)) / 1000.0])

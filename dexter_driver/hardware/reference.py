@@ -12,6 +12,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from dexter_model.trajectory import hermite_point
+
 
 @dataclass
 class Horizon:
@@ -37,13 +39,12 @@ class Horizon:
     motion_id: int = 0
     hold_after: bool = False
     end_time: float = field(init=False)
-    _rows: np.ndarray = field(init=False, repr=False)
+    _samples: list = field(init=False, repr=False)
     _times: list = field(init=False, repr=False)
 
     def __post_init__(self):
-        # Per sample the rows (position, velocity, effort): two consecutive samples are one
-        # contiguous (6, n) block, which one small matrix product interpolates.
-        self._rows = np.ascontiguousarray(np.stack([self.position, self.velocity, self.effort], axis=1))
+        # Per sample (position, velocity, effort) as lists of floats: the servo step's fast path.
+        self._samples = list(zip(self.position.tolist(), self.velocity.tolist(), self.effort.tolist()))
         self._times = self.times.tolist()
         self.end_time = self._times[-1]
         self._last = (self.position[-1].tolist(), [0.0] * self.position.shape[1], self.effort[-1].tolist())
@@ -51,28 +52,22 @@ class Horizon:
     def sample_lists(self, t):
         """Reference at sim time ``t`` as three lists of floats (the servo loop's fast path).
 
-        Cubic Hermite on position and velocity, linear on effort; before the
-        first sample the first sample, after the last the last position at
-        rest with the last effort.
+        Cubic Hermite on position and velocity
+        (:func:`dexter_model.trajectory.hermite_point`), linear on effort;
+        before the first sample the first sample, after the last the last
+        position at rest with the last effort.
         """
         times = self._times
         if t <= times[0]:
-            return tuple(self._rows[0].tolist())
+            return self._samples[0]
         if t >= times[-1]:
             return self._last
         k = bisect_right(times, t) - 1
         h = times[k + 1] - times[k]
         s = (t - times[k]) / h
-        s2 = s * s
-        s3 = s2 * s
-        # Cubic Hermite basis on (p0, v0 h, p1, v1 h); its derivative / h; linear effort.
-        coefficients = np.array([
-            [2 * s3 - 3 * s2 + 1, (s3 - 2 * s2 + s) * h, 0.0, -2 * s3 + 3 * s2, (s3 - s2) * h, 0.0],
-            [(6 * s2 - 6 * s) / h, 3 * s2 - 4 * s + 1, 0.0, (-6 * s2 + 6 * s) / h, 3 * s2 - 2 * s, 0.0],
-            [0.0, 0.0, 1.0 - s, 0.0, 0.0, s],
-        ])
-        block = self._rows[k:k + 2].reshape(6, -1)
-        return tuple((coefficients @ block).tolist())
+        (p0, v0, e0), (p1, v1, e1) = self._samples[k], self._samples[k + 1]
+        position, velocity = hermite_point(s, h, p0, v0, p1, v1)
+        return position, velocity, [a + s * (b - a) for a, b in zip(e0, e1)]
 
     def sample(self, t):
         """Reference (position, velocity, effort) at sim time ``t`` as arrays; clamped outside the horizon."""

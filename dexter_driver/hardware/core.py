@@ -14,6 +14,7 @@ import numpy as np
 from .encoder import Encoders
 from .pid import JointPid, PidGains
 from .reference import Horizon, stop_ramp, validate_horizon
+from .requests import Finish, Hold, Stop, Track
 from .sim import ArmSimulation
 
 
@@ -188,7 +189,7 @@ class DriverCore:
         horizon = Horizon(times, position.reshape(count, self.n), velocity.reshape(count, self.n),
                           effort.reshape(count, self.n), int(motion_id))
         with self._lock:
-            self._pending = horizon
+            self._pending = Track(horizon)
         return ""
 
     def hold(self, position=None):
@@ -202,19 +203,20 @@ class DriverCore:
                                       self.upper, self.model.limits.effort)
             if reason:
                 return reason
+            position = tuple(position.tolist())
         with self._lock:
-            self._pending = ("hold", position)
+            self._pending = Hold(position)
         return ""
 
     def finish(self):
         """A motion ended as planned: hold the final reference of the current horizon (or keep holding)."""
         with self._lock:
-            self._pending = "finish"
+            self._pending = Finish()
 
     def stop(self):
         """Controlled stop: decelerate every joint at its acceleration limit, then hold."""
         with self._lock:
-            self._pending = "stop"
+            self._pending = Stop()
 
     def measurement(self):
         """The latest measurement (a consistent snapshot, safe from any thread)."""
@@ -231,24 +233,25 @@ class DriverCore:
     def _take_pending(self, q_meas):
         with self._lock:
             pending, self._pending = self._pending, None
-        if pending is None:
-            return
-        if isinstance(pending, Horizon):
-            if self._horizon is None:
-                # Bumpless start: the feed-forward takes over the part of the holding torque it explains.
-                self.pid.add_integral_torque(-np.asarray(pending.sample(self.time)[2]))
-            self._horizon = pending
-            self.watchdog_tripped = False
-        elif pending == "finish":
-            if self._horizon is not None:
-                self._enter_hold(self._horizon.position[-1])
-        elif pending == "stop":
-            m = self._measurement
-            effort = self._last_effort if self._horizon is not None else self._zeros
-            self._horizon = stop_ramp(self.time, np.array(q_meas), m.velocity, np.array(effort),
-                                      self.model.limits.acceleration, self.lower, self.upper, 4.0 * self.period)
-        else:
-            self._enter_hold(q_meas if pending[1] is None else pending[1])
+        match pending:
+            case None:
+                return
+            case Track(horizon):
+                if self._horizon is None:
+                    # Bumpless start: the feed-forward takes over the part of the holding torque it explains.
+                    self.pid.add_integral_torque(-np.asarray(horizon.sample(self.time)[2]))
+                self._horizon = horizon
+                self.watchdog_tripped = False
+            case Finish():
+                if self._horizon is not None:
+                    self._enter_hold(self._horizon.position[-1])
+            case Stop():
+                m = self._measurement
+                effort = self._last_effort if self._horizon is not None else self._zeros
+                self._horizon = stop_ramp(self.time, np.array(q_meas), m.velocity, np.array(effort),
+                                          self.model.limits.acceleration, self.lower, self.upper, 4.0 * self.period)
+            case Hold(position):
+                self._enter_hold(q_meas if position is None else position)
 
     def _enter_hold(self, position):
         """Hold ``position``, carrying the last feed-forward torque into the integrator (bumpless)."""
