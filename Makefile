@@ -31,7 +31,7 @@ export ROS_AUTOMATIC_DISCOVERY_RANGE
 
 # Source files whose change triggers a rebuild (directories too, so deletions count).
 IFACE_SRCS := $(shell find dexter_interfaces -not -path '*/__pycache__*' 2>/dev/null)
-PKG_SRCS   := $(wildcard setup.py setup.cfg pyproject.toml package.xml resource/dexter)
+PKG_SRCS   := $(wildcard setup.py setup.cfg pyproject.toml package.xml resource/dexter config/*.yaml)
 
 .DEFAULT_GOAL := setup
 .PHONY: setup venv requirements interfaces install test run bench clean distclean help

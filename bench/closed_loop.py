@@ -27,12 +27,12 @@ if str(ROOT) not in sys.path:
     sys.path.insert(0, str(ROOT))
 
 from dexter_control.dynamics import DynamicsModel  # noqa: E402
-from dexter_control.tracking import ABORTED, SUCCEEDED, Tolerances, Tracker  # noqa: E402
+from dexter_control.tracking import Tolerances, Tracker  # noqa: E402
+from dexter_model.motion_state import MotionState  # noqa: E402
 from dexter_driver.hardware.core import DriverCore  # noqa: E402
 from dexter_model import RobotModel  # noqa: E402
 from dexter_planner.planning import PlannerSettings, plan_cartesian_move, plan_joint_move  # noqa: E402
 
-STATE_NAMES = {0: "ACCEPTED", 1: "EXECUTING", 2: "SUCCEEDED", 3: "ABORTED", 4: "PREEMPTED", 5: "STOPPED"}
 
 
 @dataclass
@@ -149,11 +149,11 @@ class Trace:
 
     @property
     def state_name(self):
-        return STATE_NAMES.get(self.status.state, str(self.status.state)) if self.status else "NONE"
+        return self.status.state.name if self.status else "NONE"
 
     @property
     def succeeded(self):
-        return self.status is not None and self.status.state == SUCCEEDED
+        return self.status is not None and self.status.state == MotionState.SUCCEEDED
 
     @property
     def final_q_true(self):
@@ -223,7 +223,7 @@ def run_move(setup, move, settle_s=0.5, max_extra_s=None):
             raise RuntimeError(f"driver refused the command at t = {m.time:.3f}: {reason}")
         if st is not None:
             status = st
-            if st.state >= SUCCEEDED:
+            if st.state.terminal:
                 end_time = m.time
                 break
         if m.time > t_limit:
@@ -244,5 +244,4 @@ def run_move(setup, move, settle_s=0.5, max_extra_s=None):
                  core.stats.refused_commands - refused0, core.stats.watchdog_trips - trips0)
 
 
-__all__ = ["Setup", "MovePlan", "Trace", "make_setup", "plan_joint", "plan_cartesian", "run_move", "ABORTED",
-           "SUCCEEDED", "STATE_NAMES"]
+__all__ = ["Setup", "MovePlan", "Trace", "make_setup", "plan_joint", "plan_cartesian", "run_move"]

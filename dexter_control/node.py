@@ -12,6 +12,7 @@ from dexter_common.parameters import Param, declare_all, declare_config
 from dexter_common.runner import run_node
 from dexter_interfaces.msg import JointCommand, MotionRequest, MotionStatus, PlannedTrajectory
 from dexter_model import RobotModel
+from dexter_model.motion_state import ErrorCode, MotionState
 
 from .dynamics import DynamicsModel
 from .laws import MODES
@@ -76,7 +77,8 @@ class ControllerNode(Node):
             preempted, accepted = self.tracker.start(msg.motion_id, cartesian, times, Q, QD, QDD,
                                                      j0_fixed=msg.type == MotionRequest.TYPE_CARTESIAN_J0)
         except ValueError as error:
-            rejected = MotionStatus(motion_id=msg.motion_id, state=MotionStatus.REJECTED,
+            rejected = MotionStatus(motion_id=msg.motion_id, state=MotionState.REJECTED,
+                                    error_code=ErrorCode.INVALID_GOAL,
                                     message=f"controller refused the trajectory: {error}")
             rejected.stamp = msg.stamp
             self.status_pub.publish(rejected)
@@ -127,7 +129,8 @@ class ControllerNode(Node):
             self._publish_status(status, msg.header.stamp)
 
     def _publish_status(self, status, stamp):
-        msg = MotionStatus(motion_id=status.motion_id, state=status.state, progress=float(status.progress),
+        msg = MotionStatus(motion_id=status.motion_id, state=status.state, error_code=status.error_code,
+                           progress=float(status.progress),
                            time_remaining=float(status.time_remaining),
                            tracking_error=status.tracking_error.tolist(),
                            max_tracking_error=float(status.max_tracking_error), message=status.message)

@@ -9,12 +9,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from dexter_model.motion_state import ErrorCode, MotionState
 from dexter_model.trajectory import SampledTrajectory
 
 from .laws import OperationalSpaceCorrection, feedforward, task_error
-
-ACCEPTED, EXECUTING, SUCCEEDED, ABORTED, PREEMPTED, STOPPED = range(6)
-
 
 @dataclass(frozen=True)
 class Tolerances:
@@ -84,12 +82,13 @@ class Status:
     """Progress report of the current motion."""
 
     motion_id: int
-    state: int
+    state: MotionState
     progress: float
     time_remaining: float
     tracking_error: np.ndarray
     max_tracking_error: float
     message: str = ""
+    error_code: ErrorCode = ErrorCode.SUCCESSFUL
 
 
 @dataclass
@@ -153,7 +152,8 @@ class Tracker:
         """Take a new trajectory; returns the status of a motion it preempts (or None) and the ACCEPTED status."""
         preempted = None
         if self.motion is not None:
-            preempted = self._status(PREEMPTED, self.motion.errors, f"preempted by motion {motion_id}")
+            preempted = self._status(MotionState.PREEMPTED, self.motion.errors, f"preempted by motion {motion_id}",
+                                     ErrorCode.PREEMPTED_BY_NEWER)
         if len(times) == 1:
             times = np.array([0.0, 1e-3])
             positions = np.repeat(positions, 2, axis=0)
@@ -162,22 +162,23 @@ class Tracker:
         trajectory = SampledTrajectory(times, positions, velocities, accelerations)
         free = np.arange(1 if j0_fixed else 0, self.model.n)
         self.motion = _Motion(motion_id, cartesian, free, trajectory, errors=np.zeros(self.model.n))
-        return preempted, self._status(ACCEPTED, self.motion.errors, f"trajectory of {trajectory.duration:.3f} s")
+        return preempted, self._status(MotionState.ACCEPTED, self.motion.errors, f"trajectory of {trajectory.duration:.3f} s")
 
     def stop(self, motion_id):
         """End the motion (the driver has taken over with its own controlled stop); returns a status or None."""
         if self.motion is None or self.motion.motion_id != motion_id:
             return None
-        status = self._status(STOPPED, self.motion.errors, "stopped")
+        status = self._status(MotionState.STOPPED, self.motion.errors, "stopped", ErrorCode.STOPPED_BY_REQUEST)
         self.motion = None
         return status
 
-    def _status(self, state, errors, message):
+    def _status(self, state, errors, message, error_code=ErrorCode.SUCCESSFUL):
         m = self.motion
         duration = m.trajectory.duration
         elapsed = 0.0 if m.start_time is None or self._now is None else self._now - m.start_time
-        progress = 1.0 if state == SUCCEEDED else min(max(elapsed / duration, 0.0), 1.0) if duration > 0 else 1.0
-        return Status(m.motion_id, state, progress, max(duration - elapsed, 0.0), errors.copy(), m.max_error, message)
+        progress = 1.0 if state == MotionState.SUCCEEDED else min(max(elapsed / duration, 0.0), 1.0) if duration > 0 else 1.0
+        return Status(m.motion_id, state, progress, max(duration - elapsed, 0.0), errors.copy(), m.max_error, message,
+                      error_code)
 
     def update(self, t, q, qd):
         """One controller step at the state sample ``(t, q, qd)``.
@@ -207,9 +208,9 @@ class Tracker:
         over = np.abs(errors) > self.tolerances.path
         if np.any(over):
             j = int(np.argmax(over))
-            return self._end(ABORTED, errors, f"path tolerance violated: J{j} tracking error "
+            return self._end(MotionState.ABORTED, errors, f"path tolerance violated: J{j} tracking error "
                              f"{math.degrees(errors[j]):.3f} deg > {math.degrees(self.tolerances.path[j]):.3f} deg;"
-                             " arm holding")
+                             " arm holding", error_code=ErrorCode.PATH_TOLERANCE_VIOLATED)
         if tau >= m.trajectory.duration:
             inside, detail = self._goal_reached(m, Q[0], q, qd)
             if not inside:
@@ -217,21 +218,22 @@ class Tracker:
             elif m.settled_since is None:
                 m.settled_since = t
             if inside and t - m.settled_since >= self.tolerances.settle_time - 1e-9:
-                return self._end(SUCCEEDED, errors, f"goal reached: {detail}", hold_position=Q[0].copy())
+                return self._end(MotionState.SUCCEEDED, errors, f"goal reached: {detail}", hold_position=Q[0].copy())
             if tau > m.trajectory.duration + self.tolerances.goal_time:
-                return self._end(ABORTED, errors, f"goal not reached {self.tolerances.goal_time:.1f} s after the "
-                                 f"planned end: {detail}; arm holding")
+                return self._end(MotionState.ABORTED, errors, f"goal not reached {self.tolerances.goal_time:.1f} s "
+                                 f"after the planned end: {detail}; arm holding",
+                                 error_code=ErrorCode.GOAL_TOLERANCE_VIOLATED)
         effort = self._horizon_feedforward(Q, QD, QDD)
         command = Command(self.offsets.copy(), Q, QD, effort)
         status = None
         if t - m.last_status >= self.status_period - 1e-9:
             m.last_status = t
-            status = self._status(EXECUTING, errors, "executing")
+            status = self._status(MotionState.EXECUTING, errors, "executing")
         return command, status
 
-    def _end(self, state, errors, message, hold_position=None):
+    def _end(self, state, errors, message, hold_position=None, error_code=ErrorCode.SUCCESSFUL):
         """End the motion: a hold command (at ``hold_position``, default the measured one) and its final status."""
-        status = self._status(state, errors, message)
+        status = self._status(state, errors, message, error_code)
         self.motion = None
         return Command(hold=True, hold_position=hold_position), status
 

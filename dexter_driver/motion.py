@@ -14,18 +14,9 @@ from dataclasses import dataclass, field
 
 from rclpy.task import Future
 
-from dexter_interfaces.msg import MotionStatus
+from dexter_model.motion_state import ErrorCode, MotionState
 
-#: State of a motion that the planner and controller have not accepted yet.
-PENDING = -1
-TERMINAL_STATES = {
-    MotionStatus.SUCCEEDED, MotionStatus.ABORTED, MotionStatus.PREEMPTED, MotionStatus.STOPPED, MotionStatus.REJECTED,
-}
-STATE_NAMES = {
-    MotionStatus.ACCEPTED: "accepted", MotionStatus.EXECUTING: "executing", MotionStatus.SUCCEEDED: "succeeded",
-    MotionStatus.ABORTED: "aborted", MotionStatus.PREEMPTED: "preempted", MotionStatus.STOPPED: "stopped",
-    MotionStatus.REJECTED: "rejected",
-}
+PENDING = MotionState.PENDING
 
 
 @dataclass
@@ -39,8 +30,9 @@ class MotionRecord:
     watchdog_trips: int = 0
     request: object = None
     sent_at: float = 0.0
-    state: int = PENDING
+    state: MotionState = PENDING
     message: str = ""
+    error_code: ErrorCode = ErrorCode.SUCCESSFUL
     progress: float = 0.0
     accepted: Future = field(default_factory=Future)
     finished: Future = field(default_factory=Future)
@@ -64,7 +56,7 @@ class MotionBook:
     def lockstep_active(self):
         """True while an accepted motion runs (the controller commands the driver)."""
         with self._cv:
-            return self._current is not None and self._current.state not in (PENDING, *TERMINAL_STATES)
+            return self._current is not None and self._current.state != PENDING and not self._current.state.terminal
 
     def busy(self):
         """True while a motion is pending or running."""
@@ -115,9 +107,10 @@ class MotionBook:
         record.accepted.set_result(True)
         self._cv.notify_all()
 
-    def _close(self, record, state, message):
+    def _close(self, record, state, message, error_code):
         record.state = state
         record.message = message
+        record.error_code = error_code
         if not record.accepted.done():
             record.accepted.set_result(False)
         if not record.finished.done():
@@ -127,18 +120,28 @@ class MotionBook:
         self._cv.notify_all()
 
     def update(self, status):
-        """Apply a motion_status message; returns the record it concerned, or None."""
+        """Apply a motion_status message; returns the record it concerned, or None.
+
+        A status with a state or error code this suite does not define is ignored (None).
+        """
+        try:
+            state = MotionState(status.state)
+            error_code = ErrorCode(status.error_code)
+        except ValueError:
+            return None
+        if state == PENDING:
+            return None
         with self._cv:
             record = self._current
             if record is None or status.motion_id != record.motion_id:
                 return None
             record.progress = status.progress
-            if status.state in TERMINAL_STATES:
-                self._close(record, status.state, status.message or STATE_NAMES[status.state])
+            if state.terminal:
+                self._close(record, state, status.message or state.label, error_code)
             elif record.state == PENDING:
-                self._accept(record, status.state, status.message)
+                self._accept(record, state, status.message)
             else:
-                record.state = status.state
+                record.state = state
             return record
 
     def accept(self, motion_id, message):
@@ -148,7 +151,7 @@ class MotionBook:
             record = self._current
             if record is None or record.motion_id != motion_id or record.state != PENDING:
                 return
-            self._accept(record, MotionStatus.ACCEPTED, message)
+            self._accept(record, MotionState.ACCEPTED, message)
 
     def stop(self, message):
         """End the current motion as stopped; returns its id, or None."""
@@ -156,7 +159,7 @@ class MotionBook:
             record = self._current
             if record is None:
                 return None
-            self._close(record, MotionStatus.STOPPED, message)
+            self._close(record, MotionState.STOPPED, message, ErrorCode.STOPPED_BY_REQUEST)
             return record.motion_id
 
     def resend_due(self, now, interval):
@@ -175,12 +178,14 @@ class MotionBook:
             if record is None:
                 return False
             if record.state == PENDING and now > record.deadline:
-                self._close(record, MotionStatus.ABORTED,
+                self._close(record, MotionState.ABORTED,
                             f"no answer from the planner and controller within {response_timeout:.1f} s "
-                            "(are dexter_planner and dexter_controller running?); the arm did not move")
+                            "(are dexter_planner and dexter_controller running?); the arm did not move",
+                            ErrorCode.NO_RESPONSE)
                 return True
             if record.state != PENDING and watchdog_trips > record.watchdog_trips:
-                self._close(record, MotionStatus.ABORTED,
-                            "controller stopped sending joint_command during the motion; arm holding position")
+                self._close(record, MotionState.ABORTED,
+                            "controller stopped sending joint_command during the motion; arm holding position",
+                            ErrorCode.COMMANDS_LOST)
                 return True
             return False

@@ -37,12 +37,13 @@ from dexter_common.runner import run_node
 from dexter_interfaces.msg import JointCommand, MotionRequest, MotionStatus
 from dexter_interfaces.srv import MoveArmC, MoveArmC7, MoveArmQ, ReadArmC, ReadArmQ
 from dexter_model import RobotModel
+from dexter_model.motion_state import MotionState
 from dexter_model.kernel import FusedKernel
 from dexter_model.pose import pose_to_transform
 
 from .core import DriverCore
 from .loop import Pacer
-from .motion import TERMINAL_STATES, MotionBook
+from .motion import MotionBook
 from .parameters import driver_parameters
 from .read_server import NODE_NAME as READ_SERVER_NODE
 from .readings import fill_read_arm_c, fill_read_arm_q
@@ -237,10 +238,10 @@ class DriverNode(Node):
 
     def _on_status(self, msg):
         record = self.book.update(msg)
-        if record is not None and msg.state in TERMINAL_STATES:
-            if msg.state == MotionStatus.SUCCEEDED:
+        if record is not None and record.state.terminal:
+            if record.state == MotionState.SUCCEEDED:
                 self.core.finish()
-            elif msg.state in (MotionStatus.ABORTED, MotionStatus.PREEMPTED):
+            elif record.state in (MotionState.ABORTED, MotionState.PREEMPTED):
                 self.core.hold()
 
     # --- read services --------------------------------------------------------
@@ -340,7 +341,7 @@ class DriverNode(Node):
             return self._answer(response, False, record.message)
         if request.wait:
             await record.finished
-            return self._answer(response, record.state == MotionStatus.SUCCEEDED, record.message)
+            return self._answer(response, record.state == MotionState.SUCCEEDED, record.message)
         return self._answer(response, True, f"motion {record.motion_id} accepted: {record.message}")
 
     def _answer(self, response, success, message):

@@ -15,6 +15,7 @@ from dexter_common.parameters import Param, declare_all, declare_config
 from dexter_common.runner import run_node
 from dexter_interfaces.msg import MotionRequest, MotionStatus, PlannedTrajectory
 from dexter_model import RobotModel
+from dexter_model.motion_state import ErrorCode, MotionState
 
 from .ik import IKSolver
 from .planning import PROFILES, Plan, PlannerSettings, plan_cartesian_move, plan_joint_move
@@ -77,17 +78,18 @@ class PlannerNode(Node):
         q_start = self._start_position(request)
         if q_start is None:
             return Plan(False, f"start_position needs {self.model.n} values (the measured joint positions), "
-                               f"got {len(request.start_position)}")
+                               f"got {len(request.start_position)}", error_code=ErrorCode.INVALID_GOAL)
         if request.type == MotionRequest.TYPE_JOINT:
             if len(request.goal_position) != self.model.n:
-                return Plan(False, f"goal_position needs {self.model.n} values, got {len(request.goal_position)}")
+                return Plan(False, f"goal_position needs {self.model.n} values, got {len(request.goal_position)}",
+                            error_code=ErrorCode.INVALID_GOAL)
             return plan_joint_move(self.model, q_start, np.asarray(request.goal_position), request.velocity,
                                    request.profile, self.settings)
         if request.type in (MotionRequest.TYPE_CARTESIAN, MotionRequest.TYPE_CARTESIAN_J0):
             j0 = request.goal_j0 if request.type == MotionRequest.TYPE_CARTESIAN_J0 else None
             return plan_cartesian_move(self.model, self.ik, q_start, pose_msg_to_transform(request.goal_pose),
                                        request.goal_elbow, request.velocity, j0_goal=j0, settings=self.settings)
-        return Plan(False, f"unknown request type {request.type}")
+        return Plan(False, f"unknown request type {request.type}", error_code=ErrorCode.INVALID_GOAL)
 
     def _on_request(self, request):
         # A repeated motion id is the driver re-sending an unanswered request: plan it again.
@@ -111,8 +113,8 @@ class PlannerNode(Node):
         else:
             msg.message = plan.reason
             self.get_logger().warning(f"motion {request.motion_id} refused: {plan.reason}")
-            status = MotionStatus(motion_id=request.motion_id, state=MotionStatus.REJECTED,
-                                  message=f"planner refused the motion: {plan.reason}")
+            status = MotionStatus(motion_id=request.motion_id, state=MotionState.REJECTED,
+                                  error_code=plan.error_code, message=f"planner refused the motion: {plan.reason}")
             status.stamp = request.stamp
             self.status_pub.publish(status)
         self.trajectory_pub.publish(msg)

@@ -11,6 +11,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from dexter_model.motion_state import ErrorCode
 from dexter_model.pose import rotation_error, wrap_angle
 
 from .cartesian import CartesianLine
@@ -80,6 +81,8 @@ class Plan:
         One line describing the plan (profile, duration, scaling).
     time_scale : float
         Kinematic time-scaling factor applied (1 = none).
+    error_code : ErrorCode
+        ``SUCCESSFUL``, ``INVALID_GOAL`` (the request itself is wrong) or ``PLANNING_FAILED``.
     """
 
     success: bool
@@ -90,6 +93,7 @@ class Plan:
     accelerations: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     summary: str = ""
     time_scale: float = 1.0
+    error_code: ErrorCode = ErrorCode.SUCCESSFUL
 
     @property
     def duration(self):
@@ -97,8 +101,8 @@ class Plan:
         return float(self.times[-1]) if self.times.size else 0.0
 
 
-def _failure(reason):
-    return Plan(success=False, reason=reason)
+def _failure(reason, error_code=ErrorCode.PLANNING_FAILED):
+    return Plan(success=False, reason=reason, error_code=error_code)
 
 
 def _sample_times(duration, period):
@@ -148,11 +152,11 @@ def plan_joint_move(model, q_start, q_goal, velocity_ratio, profile="", settings
     settings = settings or PlannerSettings()
     profile = profile or settings.default_profile
     if profile not in PROFILES:
-        return _failure(f"unknown profile '{profile}' (one of {', '.join(PROFILES)})")
+        return _failure(f"unknown profile '{profile}' (one of {', '.join(PROFILES)})", ErrorCode.INVALID_GOAL)
     q_start, q_goal = np.asarray(q_start, dtype=float), np.asarray(q_goal, dtype=float)
     violations = model.limit_violations(q_goal)
     if violations:
-        return _failure("goal outside joint limits: " + "; ".join(violations))
+        return _failure("goal outside joint limits: " + "; ".join(violations), ErrorCode.INVALID_GOAL)
     try:
         vmax, amax = scaled_limits(model.limits.velocity, model.limits.acceleration, velocity_ratio)
         law = (Trapezoidal if profile == "trapezoidal" else Quintic)(q_start, q_goal, vmax, amax)
@@ -197,7 +201,7 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
     """
     settings = settings or PlannerSettings()
     if not 0.0 < velocity_ratio <= 1.0:
-        return _failure(f"velocity {velocity_ratio} outside (0, 1]")
+        return _failure(f"velocity {velocity_ratio} outside (0, 1]", ErrorCode.INVALID_GOAL)
     q_start = np.asarray(q_start, dtype=float)
     T_goal = np.asarray(T_goal, dtype=float)
     goal = ik.solve(T_goal, elbow=elbow_goal, q0=q_start, j0=j0_goal)

@@ -7,7 +7,8 @@ import pytest
 
 from dexter_control.dynamics import DynamicsModel
 from dexter_control.laws import OperationalSpaceCorrection, feedforward, task_error
-from dexter_control.tracking import ABORTED, ACCEPTED, STOPPED, SUCCEEDED, Tolerances, Tracker
+from dexter_control.tracking import Tolerances, Tracker
+from dexter_model.motion_state import ErrorCode, MotionState
 from dexter_driver.hardware.core import DriverCore
 from dexter_model import RobotModel
 from dexter_planner.ik import IKSolver
@@ -46,7 +47,7 @@ def run(core, tr, max_steps=20000, on_tick=None):
                 else:
                     assert core.command(m.time, command.sample_times, command.position.ravel(),
                                         command.velocity.ravel(), command.effort.ravel()) == ""
-            if status is not None and status.state >= SUCCEEDED:
+            if status is not None and status.state.terminal:
                 return status
         core.step()
     raise AssertionError("the motion did not end")
@@ -85,9 +86,9 @@ def test_joint_move_succeeds_within_goal_tolerance(dynamics, mode):
         plan = plan_joint_move(MODEL, core.measurement().position, goal, 1.0)
         tr = tracker(dynamics, mode)
         _, accepted = tr.start(1, False, plan.times, plan.positions, plan.velocities, plan.accelerations)
-        assert accepted.state == ACCEPTED
+        assert accepted.state == MotionState.ACCEPTED
         status = run(core, tr)
-        assert status.state == SUCCEEDED, status.message
+        assert status.state == MotionState.SUCCEEDED, status.message
         for _ in range(500):
             core.step()
         error = np.degrees(np.abs(core.sim.state()[0] - goal))
@@ -116,7 +117,7 @@ def test_cartesian_move_stays_on_the_line(dynamics):
             worst.append(np.linalg.norm(d - (d @ u) * u))
 
         status = run(core, tr, on_tick=deviation)
-        assert status.state == SUCCEEDED, status.message
+        assert status.state == MotionState.SUCCEEDED, status.message
         assert 1000.0 * max(worst) <= 0.5
         for _ in range(500):
             core.step()
@@ -133,7 +134,7 @@ def test_path_tolerance_violation_aborts_and_holds(dynamics):
         tr = tracker(dynamics, path=np.full(8, np.radians(0.001)))
         tr.start(3, False, plan.times, plan.positions, plan.velocities, plan.accelerations)
         status = run(core, tr)
-        assert status.state == ABORTED and "path tolerance" in status.message
+        assert status.state == MotionState.ABORTED and status.error_code == ErrorCode.PATH_TOLERANCE_VIOLATED
         assert not tr.active
     finally:
         core.close()
@@ -151,7 +152,7 @@ def test_success_needs_the_goal_held_for_the_settle_time(dynamics):
         if status is not None:
             states.append((t, status.state))
         t += 0.004
-    success_time = [s for s in states if s[1] == SUCCEEDED][0][0]
+    success_time = [s for s in states if s[1] == MotionState.SUCCEEDED][0][0]
     assert success_time >= 0.01 + CONTROLLER["settle_time_s"] - 1e-9
 
 
@@ -160,7 +161,7 @@ def test_stop_ends_the_motion(dynamics):
     plan = plan_joint_move(MODEL, MODEL.home, MODEL.home + 0.1, 1.0)
     tr.start(5, False, plan.times, plan.positions, plan.velocities, plan.accelerations)
     assert tr.stop(6) is None  # another motion: ignored
-    assert tr.stop(5).state == STOPPED and not tr.active
+    assert tr.stop(5).state == MotionState.STOPPED and not tr.active
 
 
 def test_goal_tolerances_come_from_the_config():
