@@ -6,7 +6,7 @@ Four measurements, all in this process:
    timed per call: CPU time of this thread (``time.thread_time_ns``) and
    wall time (``time.perf_counter_ns``); median, p99, mean. A breakdown times
    the parts of a step on their own (same calls, separate loops).
-2. ``DriverNode._publish_state`` (JointState + PoseStamped + Clock built and
+2. ``ServoLoop.publish_state`` (JointState + PoseStamped + Clock built and
    published, with the fused-kernel FK), which the node runs once every
    ``control_rate_hz / state_rate_hz`` steps: timed per call, with nobody
    subscribed, after the node's loop thread has been stopped.
@@ -91,7 +91,7 @@ def bench_core(model, rate, steps, part_calls):
 
 def bench_node(rate, windows, publish_calls, mode="fast"):
     """Run the real DriverNode (fast: unpaced; realtime: paced to the wall clock); per-window us/cycle from
-    its counters, then time _publish_state."""
+    its counters, then time ServoLoop.publish_state."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
@@ -111,7 +111,7 @@ def bench_node(rate, windows, publish_calls, mode="fast"):
         others = [name for name in _ros.foreign_nodes(node, settle=1.0) if not name.startswith("/dexter/dexter_driver")]
         samples = []
         for _ in range(windows + 1):
-            samples.append((time.perf_counter(), node.core.steps, node.loop_cpu_s, time.process_time()))
+            samples.append((time.perf_counter(), node.core.steps, node.loop.cpu_s, time.process_time()))
             time.sleep(1.0)
         rows = []
         for (w0, s0, c0, p0), (w1, s1, c1, p1) in zip(samples, samples[1:]):
@@ -123,17 +123,15 @@ def bench_node(rate, windows, publish_calls, mode="fast"):
             })
         result["windows"] = rows
         result["foreign"] = others
-        result["decimation"] = node.decimation
-        result["loop_thread_alive"] = node._thread.is_alive()
+        result["decimation"] = node.loop.decimation
+        result["loop_thread_alive"] = node.loop.alive
         # Stop the loop thread, then time the state publication alone from this thread.
-        node._running = False
-        node.book.wake()
-        node._thread.join(timeout=5.0)
+        node.loop.halt(timeout=5.0)
         m = node.core.measurement()
-        fk = node.kinematics.fk
+        fk = node.loop.kinematics.fk
         for _ in range(200):
-            node._publish_state(m)
-        result["publish"] = time_calls(lambda: node._publish_state(m), publish_calls)
+            node.loop.publish_state(m)
+        result["publish"] = time_calls(lambda: node.loop.publish_state(m), publish_calls)
         result["fk"] = time_calls(lambda: fk(m.values[0]), publish_calls)
     finally:
         if executor is not None:
@@ -191,7 +189,7 @@ def main():
     rows.append(["sum of parts"] + [f"{sum(breakdown[r].values()):.1f}" for r in rates])
     print(table(["part"] + [f"{r:.0f} Hz" for r in rates], rows))
 
-    print("\n2. DriverNode._publish_state (JointState + PoseStamped + Clock + model.fk), no subscriber, per call")
+    print("\n2. ServoLoop.publish_state (JointState + PoseStamped + Clock + model.fk), no subscriber, per call")
     rows = []
     for rate in rates:
         res = node_res[rate]
@@ -203,7 +201,7 @@ def main():
     print(table(["rate", "every", "CPU p50 us", "CPU p99 us", "wall p50 us", "of which fk p50 us",
                       "amortised us/cycle"], rows))
 
-    print("\n3. Real DriverNode, mode fast, fast_idle_rtf -1 (unpaced): loop_cpu_s / core.steps per 1-s window")
+    print("\n3. Real DriverNode, mode fast, fast_idle_rtf -1 (unpaced): loop.cpu_s / core.steps per 1-s window")
     rows = []
     summary = []
     for rate in rates:

@@ -91,6 +91,9 @@ planner:
   default_profile: trapezoidal    # joint time law when a request names none: trapezoidal | quintic
   sample_rate_hz: 100.0           # trajectory samples and IK along Cartesian paths, Hz
   max_joint_step_deg: 3.0         # largest joint change between two IK samples of a Cartesian path, deg
+  final_position_tolerance_mm: 0.01      # planned final configuration of a Cartesian move: position, mm
+  final_orientation_tolerance_deg: 0.001 # ... orientation, deg
+  final_elbow_tolerance_deg: 0.01        # ... elbow angle, deg
 
 # Controller (trajectory tracking). Constraints per joint, in the manner of
 # joint_trajectory_controller: goal tolerance of joint moves, largest tracking

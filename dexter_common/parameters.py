@@ -1,62 +1,60 @@
-"""Declaring a node's parameters once, each with its type, default, description and range."""
+"""Declaring a node's settings as ROS parameters, each with its type, default, description and range.
 
-from dataclasses import dataclass
+The settings themselves (fields, defaults from the robot configuration,
+limits) are declared once, as a dataclass of :mod:`dexter_model.settings`;
+this module turns them into ROS parameters and back.
+"""
 
 from rcl_interfaces.msg import FloatingPointRange, IntegerRange, ParameterDescriptor
 
+from dexter_model.settings import check, default_value, specs
 
-@dataclass(frozen=True)
-class Param:
-    """One parameter: name, default (its type is the parameter's type), description with units.
-
-    ``choices`` restricts a string; ``low``/``high`` bound a number.
-    """
-
-    name: str
-    default: object
-    description: str
-    read_only: bool = True
-    low: float = None
-    high: float = None
-    choices: tuple = ()
+#: Every node's first parameter: which robot configuration its other defaults come from.
+CONFIG_PARAMETER = "config"
+CONFIG_DESCRIPTION = "robot configuration: a name in the installed config directory (dexter, scara) or a YAML path"
 
 
-def declare_all(node, params):
-    """Declare every parameter of ``params`` on ``node`` and return their validated values.
+def _descriptor(kind, spec):
+    descriptor = ParameterDescriptor(description=spec.description, read_only=spec.read_only)
+    if spec.low is not None and kind is float:
+        descriptor.floating_point_range = [FloatingPointRange(from_value=float(spec.low), to_value=float(spec.high))]
+    elif spec.low is not None and kind is int:
+        descriptor.integer_range = [IntegerRange(from_value=int(spec.low), to_value=int(spec.high), step=1)]
+    if spec.choices:
+        descriptor.additional_constraints = "one of: " + ", ".join(spec.choices)
+    return descriptor
+
+
+def declare_all(node, settings_class, config):
+    """Declare every field of ``settings_class`` on ``node``; return the settings the parameters give.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The node that owns the parameters.
+    settings_class : type
+        A frozen settings dataclass of :mod:`dexter_model.settings` (``SettingsBase``).
+    config : dict
+        Robot configuration holding the defaults.
 
     Returns
     -------
-    dict
-        name -> value.
+    object
+        An instance of ``settings_class``.
 
     Raises
     ------
     ValueError
-        A value outside its range or choices; the message names the limit.
+        A value outside its range or choices; the message names the parameter and the limit.
     """
     values = {}
-    for p in params:
-        descriptor = ParameterDescriptor(description=p.description, read_only=p.read_only)
-        if p.low is not None and isinstance(p.default, float):
-            descriptor.floating_point_range = [FloatingPointRange(from_value=float(p.low), to_value=float(p.high))]
-        elif p.low is not None and isinstance(p.default, int) and not isinstance(p.default, bool):
-            descriptor.integer_range = [IntegerRange(from_value=int(p.low), to_value=int(p.high), step=1)]
-        if p.choices:
-            descriptor.additional_constraints = "one of: " + ", ".join(p.choices)
-        value = node.declare_parameter(p.name, p.default, descriptor).value
-        if p.choices and value not in p.choices:
-            raise ValueError(f"parameter {p.name} = '{value}' must be one of {', '.join(p.choices)}")
-        if p.low is not None and not p.low <= value <= p.high:
-            raise ValueError(f"parameter {p.name} = {value} outside [{p.low}, {p.high}]")
-        values[p.name] = value
-    return values
-
-
-#: Every node's first parameter: which robot configuration its other defaults come from.
-CONFIG_PARAM = Param("config", "dexter",
-                     "robot configuration: a name in the installed config directory (dexter, scara) or a YAML path")
+    for name, kind, spec in specs(settings_class):
+        value = node.declare_parameter(name, default_value(kind, spec, config), _descriptor(kind, spec)).value
+        values[name] = check(name, kind, spec, value)
+    return settings_class(**values)
 
 
 def declare_config(node):
     """Declare the ``config`` parameter and return its value."""
-    return declare_all(node, [CONFIG_PARAM])["config"]
+    descriptor = ParameterDescriptor(description=CONFIG_DESCRIPTION, read_only=True)
+    return node.declare_parameter(CONFIG_PARAMETER, "dexter", descriptor).value

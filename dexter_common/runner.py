@@ -47,3 +47,27 @@ def run_node(node_factory, args=None, executor_factory=None):
             node.destroy_node()
         rclpy.try_shutdown()
     return code
+
+
+def ros_remap_rules(argv, node_name):
+    """The name-remapping rules (``from:=to``) among the ``--ros-args`` of ``argv``, for a helper process.
+
+    Rules of the node's own identity (``__ns``, ``__node``, ``__name``) are left out: the helper sets its
+    own. A rule addressed to ``node_name`` (``node_name:from:=to``) is passed on without the prefix.
+    """
+    rules, in_ros_args, expect_rule = [], False, False
+    for arg in argv:
+        if arg == "--ros-args":
+            in_ros_args = True
+        elif arg == "--":
+            in_ros_args = False
+        elif in_ros_args and expect_rule:
+            expect_rule = False
+            rule = arg[len(node_name) + 1:] if arg.startswith(node_name + ":") else arg
+            if ":=" in rule and ":" not in rule.split(":=")[0] and rule.split(":=")[0] not in (
+                    "__ns", "__node", "__name"):
+                rules.append(rule)
+        elif in_ros_args and arg in ("-r", "--remap"):
+            expect_rule = True
+    return rules
+

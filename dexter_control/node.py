@@ -4,40 +4,19 @@ import sys
 
 import numpy as np
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from sensor_msgs.msg import JointState
 
+from dexter_common import topics
 from dexter_common.conversions import float_array, stamp_to_ns
-from dexter_common.parameters import Param, declare_all, declare_config
+from dexter_common.parameters import declare_all, declare_config
 from dexter_common.runner import run_node
 from dexter_interfaces.msg import JointCommand, MotionRequest, MotionStatus, PlannedTrajectory
 from dexter_model import RobotModel
 from dexter_model.motion_state import ErrorCode, MotionState
 
 from .dynamics import DynamicsModel
-from .laws import MODES
-from .tracking import Tolerances, Tracker
-
-RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
-
-
-def controller_parameters(config):
-    """Parameter specifications of ``dexter_controller``; defaults from the config's ``controller`` section."""
-    c = config["controller"]
-    return [
-        Param("mode", c["mode"], "feed-forward: pd_gravity, computed_torque or pid_only", choices=MODES),
-        Param("rate_hz", float(c["rate_hz"]), "command rate, Hz: one command per joint_states sample at most",
-              low=1.0, high=1000.0),
-        Param("horizon_samples", int(c["horizon_samples"]), "reference samples per joint_command", low=1, high=100),
-        Param("cartesian_gain", float(c["cartesian_gain_1_s"]),
-              "operational-space correction of Cartesian moves: velocity gain K, 1/s", low=0.0, high=100.0),
-        Param("cartesian_position_gain", float(c["cartesian_position_gain"]),
-              "operational-space correction: position gain k_p, dimensionless (both 0 = off)", low=0.0, high=5.0),
-        Param("payload", False, "the controller's dynamics model includes the configured payload"),
-        Param("status_period", float(c["status_period_s"]), "spacing of EXECUTING reports, s of sim time",
-              low=0.001, high=10.0),
-    ]
-
+from .settings import ControllerSettings
+from .tracking import Tracker
 
 class ControllerNode(Node):
     """ROS adapter around :class:`~dexter_control.tracking.Tracker`."""
@@ -45,22 +24,21 @@ class ControllerNode(Node):
     def __init__(self):
         super().__init__("dexter_controller", namespace="dexter")
         self.model = RobotModel.from_yaml(declare_config(self))
-        p = declare_all(self, controller_parameters(self.model.config))
-        self.dynamics = DynamicsModel(self.model, payload=p["payload"])
-        tolerances = Tolerances.from_config(self.model.config["controller"], self.model.joint_names)
-        self.tracker = Tracker(self.model, self.dynamics, p["mode"], 1.0 / p["rate_hz"], p["horizon_samples"],
-                               tolerances, p["cartesian_gain"], p["status_period"], p["cartesian_position_gain"])
-        self.min_spacing_ns = int(1e9 / p["rate_hz"]) - 1000
+        p = declare_all(self, ControllerSettings, self.model.config)
+        self.settings = p
+        self.dynamics = DynamicsModel(self.model, payload=p.payload)
+        self.tracker = Tracker.from_settings(self.model, self.dynamics, p)
+        self.min_spacing_ns = int(1e9 / p.rate_hz) - 1000
         self.last_update_ns = None
         self.last_motion_id = 0
         self.latest_state = None
         self.start_after_ns = 0
-        self.command_pub = self.create_publisher(JointCommand, "joint_command", RELIABLE)
-        self.status_pub = self.create_publisher(MotionStatus, "motion_status", RELIABLE)
-        self.create_subscription(PlannedTrajectory, "planned_trajectory", self._on_trajectory, RELIABLE)
-        self.create_subscription(MotionRequest, "motion_request", self._on_request, RELIABLE)
-        self.create_subscription(JointState, "joint_states", self._on_state, 1)
-        self.get_logger().info(f"Dexter controller up: {p['mode']}")
+        self.command_pub = self.create_publisher(JointCommand, topics.JOINT_COMMAND, topics.RELIABLE)
+        self.status_pub = self.create_publisher(MotionStatus, topics.MOTION_STATUS, topics.RELIABLE)
+        self.create_subscription(PlannedTrajectory, topics.PLANNED_TRAJECTORY, self._on_trajectory, topics.RELIABLE)
+        self.create_subscription(MotionRequest, topics.MOTION_REQUEST, self._on_request, topics.RELIABLE)
+        self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, 1)
+        self.get_logger().info(f"Dexter controller up: {p.mode}")
 
     def _on_trajectory(self, msg):
         # A repeated motion id is the same motion planned again (the driver re-sends unanswered requests).

@@ -13,6 +13,7 @@ from dexter_model.motion_state import ErrorCode, MotionState
 from dexter_model.trajectory import SampledTrajectory
 
 from .laws import OperationalSpaceCorrection, feedforward, task_error
+from .settings import ControllerSettings
 
 @dataclass(frozen=True)
 class Tolerances:
@@ -142,6 +143,18 @@ class Tracker:
         self.status_period = float(status_period)
         self.motion = None
         self._now = None
+
+    @classmethod
+    def from_settings(cls, model, dynamics, settings):
+        """The tracker of a controller with ``settings`` (a ControllerSettings; tolerances from the config)."""
+        tolerances = Tolerances.from_config(model.config["controller"], model.joint_names)
+        return cls(model, dynamics, settings.mode, settings.period, settings.horizon_samples, tolerances,
+                   settings.cartesian_gain, settings.status_period, settings.cartesian_position_gain)
+
+    @classmethod
+    def from_config(cls, model, dynamics, **overrides):
+        """The tracker of a controller started on ``model``'s configuration, with settings ``overrides``."""
+        return cls.from_settings(model, dynamics, ControllerSettings.from_config(model.config, **overrides))
 
     @property
     def active(self):

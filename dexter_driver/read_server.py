@@ -22,6 +22,7 @@ import os
 import signal
 import sys
 
+from dexter_common import topics
 from dexter_common.ros_env import ensure_localhost_discovery
 
 from .readings import fill_read_arm_c, fill_read_arm_q, fill_unavailable
@@ -58,26 +59,27 @@ class ReadServer:
     """
 
     def __init__(self, node, reader, model):
-        from rclpy.impl.implementation_singleton import rclpy_implementation
-
+        from dexter_common.rcl_wait import EntityWaitSet
         from dexter_interfaces.srv import ReadArmC, ReadArmQ
 
         self.node = node
         self.reader = reader
         self.model = model
-        self.services = [
-            (node.create_service(ReadArmQ, "read_arm_q", lambda request, response: response), fill_read_arm_q),
-            (node.create_service(ReadArmC, "read_arm_c", lambda request, response: response), fill_read_arm_c),
-        ]
-        self._wait_set = rclpy_implementation.WaitSet(0, 0, 0, 0, len(self.services), 0, node.context.handle)
+        self._fills = {}
+        for srv_type, name, fill in ((ReadArmQ, topics.READ_ARM_Q, fill_read_arm_q),
+                                     (ReadArmC, topics.READ_ARM_C, fill_read_arm_c)):
+            service = node.create_service(srv_type, name, lambda request, response: response)
+            self._fills[service] = fill
+        self._wait_set = EntityWaitSet(node.context, services=list(self._fills))
         self.answered = 0
 
     def answer(self, service, fill):
         """Take and answer every pending request of ``service``."""
+        from dexter_common.rcl_wait import take_request
+
         while True:
-            with service.handle:
-                taken = service.handle.service_take_request(service.srv_type.Request)
-            if taken is None or taken[1] is None:
+            taken = take_request(service)
+            if taken is None:
                 return
             response = service.srv_type.Response()
             try:
@@ -96,19 +98,9 @@ class ReadServer:
     def spin(self):
         """Serve until the context shuts down."""
         context = self.node.context
-        wait_set = self._wait_set
-        handles = [service.handle for service, _ in self.services]
         while context.ok():
-            wait_set.clear_entities()
-            for handle in handles:
-                wait_set.add_service(handle)
-            wait_set.wait(POLL_NS)
-            ready = wait_set.get_ready_entities("service")
-            if not ready:
-                continue
-            for (service, fill), handle in zip(self.services, handles):
-                if handle.pointer in ready:
-                    self.answer(service, fill)
+            for service in self._wait_set.wait(POLL_NS):
+                self.answer(service, self._fills[service])
 
 
 def main(argv=None):

@@ -1,45 +1,24 @@
 """``dexter_planner``: motion requests in, time-parameterised joint trajectories out."""
 
-import math
 import sys
 import time
 
 import numpy as np
 from builtin_interfaces.msg import Duration
 from rclpy.node import Node
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 from trajectory_msgs.msg import JointTrajectoryPoint
 
+from dexter_common import topics
 from dexter_common.conversions import pose_msg_to_transform
-from dexter_common.parameters import Param, declare_all, declare_config
+from dexter_common.parameters import declare_all, declare_config
 from dexter_common.runner import run_node
 from dexter_interfaces.msg import MotionRequest, MotionStatus, PlannedTrajectory
 from dexter_model import RobotModel
 from dexter_model.motion_state import ErrorCode, MotionState
 
 from .ik import IKSolver
-from .planning import PROFILES, Plan, PlannerSettings, plan_cartesian_move, plan_joint_move
-
-RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
-
-
-def planner_parameters(config):
-    """Parameter specifications of ``dexter_planner``."""
-    limits, planner = config["limits"], config["planner"]
-    return [
-        Param("sample_rate_hz", float(planner["sample_rate_hz"]),
-              "rate of the trajectory samples and of the IK along Cartesian paths, Hz", low=10.0, high=1000.0),
-        Param("default_profile", planner["default_profile"], "joint time law when a request names none",
-              choices=PROFILES),
-        Param("max_cartesian_speed_m_s", float(limits["max_cartesian_speed_m_s"]),
-              "end-effector speed at velocity ratio 1, m/s", low=0.001, high=2.0),
-        Param("max_angular_speed_deg_s", float(limits["max_angular_speed_deg_s"]),
-              "end-effector (and elbow) angular speed at velocity ratio 1, deg/s", low=0.1, high=360.0),
-        Param("max_joint_step_deg", float(planner["max_joint_step_deg"]),
-              "largest joint change between two IK samples of a Cartesian path before the plan is refused, deg",
-              low=0.01, high=90.0),
-    ]
-
+from .planning import Plan, plan_cartesian_move, plan_joint_move
+from .settings import PlannerSettings
 
 def _duration(seconds):
     sec, nanosec = divmod(int(round(seconds * 1e9)), 1_000_000_000)
@@ -52,18 +31,11 @@ class PlannerNode(Node):
     def __init__(self):
         super().__init__("dexter_planner", namespace="dexter")
         self.model = RobotModel.from_yaml(declare_config(self))
-        p = declare_all(self, planner_parameters(self.model.config))
-        self.settings = PlannerSettings(
-            sample_period_s=1.0 / p["sample_rate_hz"],
-            default_profile=p["default_profile"],
-            max_cartesian_speed_m_s=p["max_cartesian_speed_m_s"],
-            max_angular_speed_rad_s=math.radians(p["max_angular_speed_deg_s"]),
-            max_joint_step_rad=math.radians(p["max_joint_step_deg"]),
-        )
+        self.settings = declare_all(self, PlannerSettings, self.model.config)
         self.ik = IKSolver(self.model)
-        self.trajectory_pub = self.create_publisher(PlannedTrajectory, "planned_trajectory", RELIABLE)
-        self.status_pub = self.create_publisher(MotionStatus, "motion_status", RELIABLE)
-        self.create_subscription(MotionRequest, "motion_request", self._on_request, RELIABLE)
+        self.trajectory_pub = self.create_publisher(PlannedTrajectory, topics.PLANNED_TRAJECTORY, topics.RELIABLE)
+        self.status_pub = self.create_publisher(MotionStatus, topics.MOTION_STATUS, topics.RELIABLE)
+        self.create_subscription(MotionRequest, topics.MOTION_REQUEST, self._on_request, topics.RELIABLE)
         self.get_logger().info("Dexter planner up")
 
     def _start_position(self, request):

@@ -15,53 +15,9 @@ from dexter_model.motion_state import ErrorCode
 from dexter_model.pose import rotation_error, wrap_angle
 
 from .cartesian import CartesianLine
+from .settings import PROFILES, PlannerSettings
 from .timing import QUINTIC_PEAK_VELOCITY, scaled_limits, time_scale_factor
 from .trajectory import Quintic, Trapezoidal
-
-PROFILES = ("trapezoidal", "quintic")
-
-
-@dataclass
-class PlannerSettings:
-    """Planner limits and checks (units in the names).
-
-    Attributes
-    ----------
-    sample_period_s : float
-        Spacing of the published trajectory samples and of the IK along a
-        Cartesian path (seed: 100 Hz, then interpolated by the controller).
-    default_profile : str
-        Joint time law when the request does not name one.
-    max_cartesian_speed_m_s, max_angular_speed_rad_s : float
-        End-effector limits at velocity ratio 1 (also applied to the elbow angle).
-    max_joint_step_rad : float
-        Largest change of any joint between two IK samples of a Cartesian
-        path; more means the IK jumped branches and the plan is refused.
-    final_position_tolerance_mm, final_orientation_tolerance_deg, final_elbow_tolerance_deg : float
-        Largest accepted error of the planned final configuration.
-    """
-
-    sample_period_s: float = 0.01
-    default_profile: str = "trapezoidal"
-    max_cartesian_speed_m_s: float = 0.2
-    max_angular_speed_rad_s: float = math.radians(45.0)
-    max_joint_step_rad: float = math.radians(3.0)
-    final_position_tolerance_mm: float = 0.01
-    final_orientation_tolerance_deg: float = 0.001
-    final_elbow_tolerance_deg: float = 0.01
-
-    @classmethod
-    def from_config(cls, config):
-        """The defaults of a robot configuration: its ``planner`` and ``limits`` sections (as the planner node)."""
-        planner, limits = config["planner"], config["limits"]
-        return cls(
-            sample_period_s=1.0 / float(planner["sample_rate_hz"]),
-            default_profile=planner["default_profile"],
-            max_cartesian_speed_m_s=float(limits["max_cartesian_speed_m_s"]),
-            max_angular_speed_rad_s=math.radians(float(limits["max_angular_speed_deg_s"])),
-            max_joint_step_rad=math.radians(float(planner["max_joint_step_deg"])),
-        )
-
 
 @dataclass
 class Plan:
@@ -144,12 +100,13 @@ def plan_joint_move(model, q_start, q_goal, velocity_ratio, profile="", settings
     profile : str
         "trapezoidal", "quintic" or "" for the settings' default.
     settings : PlannerSettings, optional
+        Default: the settings of ``model``'s configuration.
 
     Returns
     -------
     Plan
     """
-    settings = settings or PlannerSettings()
+    settings = settings or PlannerSettings.from_config(model.config)
     profile = profile or settings.default_profile
     if profile not in PROFILES:
         return _failure(f"unknown profile '{profile}' (one of {', '.join(PROFILES)})", ErrorCode.INVALID_GOAL)
@@ -194,12 +151,13 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
         ``move_arm_c7``: final J0, rad; J0 follows the path's time law and the
         IK runs on J1..J7. ``None``: IK on all joints (``move_arm_c``).
     settings : PlannerSettings, optional
+        Default: the settings of ``model``'s configuration.
 
     Returns
     -------
     Plan
     """
-    settings = settings or PlannerSettings()
+    settings = settings or PlannerSettings.from_config(model.config)
     if not 0.0 < velocity_ratio <= 1.0:
         return _failure(f"velocity {velocity_ratio} outside (0, 1]", ErrorCode.INVALID_GOAL)
     q_start = np.asarray(q_start, dtype=float)

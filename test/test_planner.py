@@ -135,6 +135,7 @@ def test_node_answers_a_request_with_a_valid_trajectory(ros, client):
         wait_until(lambda: any(s.motion_id == 8 for s in statuses), 30, what="refusal")
         refusal = [s for s in statuses if s.motion_id == 8][-1]
         assert refusal.state == MotionStatus.REJECTED and "J7" in refusal.message
+        assert refusal.error_code == MotionStatus.INVALID_GOAL
     finally:
         assert planner.stop() == 0, planner.output()
 
@@ -149,3 +150,4 @@ def test_planner_settings_from_the_config_are_the_node_defaults():
     assert settings.max_angular_speed_rad_s == pytest.approx(
         math.radians(MODEL.config["limits"]["max_angular_speed_deg_s"]))
     assert settings.max_joint_step_rad == pytest.approx(math.radians(MODEL.config["planner"]["max_joint_step_deg"]))
+    assert settings.final_position_tolerance_mm == MODEL.config["planner"]["final_position_tolerance_mm"]

@@ -1,0 +1,24 @@
+"""Names and QoS of the suite's topics and services, in one place (relative names live in the arm's namespace)."""
+
+from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+
+JOINT_STATES = "joint_states"
+EE_POSE = "ee_pose"
+MOTION_REQUEST = "motion_request"
+PLANNED_TRAJECTORY = "planned_trajectory"
+JOINT_COMMAND = "joint_command"
+MOTION_STATUS = "motion_status"
+DIAGNOSTICS = "/diagnostics"
+CLOCK = "/clock"
+
+READ_ARM_Q = "read_arm_q"
+READ_ARM_C = "read_arm_c"
+MOVE_ARM_Q = "move_arm_q"
+MOVE_ARM_C = "move_arm_c"
+MOVE_ARM_C7 = "move_arm_c7"
+STOP = "stop"
+
+#: The internal topics between driver, planner and controller: every message counts.
+RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+#: Sensor-like streams (joint_states, ee_pose, /clock, /diagnostics): the newest sample matters.
+STREAM_DEPTH = 10

@@ -1,0 +1,147 @@
+"""Running one Dexter move: checks, the motion request to the planner, its acceptance and its end.
+
+Shared by the move services (and any other front end of the driver): each
+builds a :class:`~dexter_interfaces.msg.MotionRequest` from its request with
+the ``*_goal`` functions, then awaits :meth:`MoveRunner.run`. Policy (README):
+one motion at a time, a move while another is pending or running is refused
+with "busy"; ``stop`` ends the running motion with a controlled stop.
+"""
+
+import time
+from dataclasses import dataclass
+
+import numpy as np
+
+from dexter_common import topics
+from dexter_common.conversions import ns_to_stamp, transform_to_pose_msg
+from dexter_interfaces.msg import MotionRequest
+from dexter_model.motion_state import ErrorCode, MotionState
+from dexter_model.pose import pose_to_transform
+
+from .validation import check_cartesian_goal, check_joint_goal
+
+#: Wall seconds between publications of a request that no one has answered yet.
+RESEND_INTERVAL_S = 0.4
+
+
+@dataclass(frozen=True)
+class Outcome:
+    """How a move ended (or was answered, for ``wait: false``)."""
+
+    success: bool
+    message: str
+    error_code: ErrorCode
+    motion_id: int = 0
+
+
+def joint_goal(model, q_deg, velocity):
+    """``(MotionRequest, reason)`` of a ``move_arm_q`` goal in degrees; reason "" when acceptable."""
+    reason = check_joint_goal(model, q_deg, velocity)
+    goal = MotionRequest(type=MotionRequest.TYPE_JOINT)
+    if not reason:
+        goal.goal_position = model.from_user(q_deg).tolist()
+    return goal, reason
+
+
+def cartesian_goal(model, p, elbow_deg, velocity, j0_deg=None):
+    """``(MotionRequest, reason)`` of a ``move_arm_c`` (``j0_deg`` None) or ``move_arm_c7`` goal (mm, deg)."""
+    reason = check_cartesian_goal(model, p, elbow_deg, velocity, j0=j0_deg)
+    goal = MotionRequest(type=MotionRequest.TYPE_CARTESIAN if j0_deg is None else MotionRequest.TYPE_CARTESIAN_J0)
+    if not reason:
+        transform_to_pose_msg(pose_to_transform(p), goal.goal_pose)
+        goal.goal_elbow = float(np.radians(elbow_deg))
+        if j0_deg is not None:
+            goal.goal_j0 = float(np.radians(j0_deg))
+    return goal, reason
+
+
+class MoveRunner:
+    """The driver's side of a motion: request, acceptance, completion, stop, deadlines.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The driver node (publisher of ``motion_request``, subscriber counts).
+    core : dexter_driver.hardware.core.DriverCore
+        The servo core (measurement, hold, stop).
+    book : dexter_driver.motion.MotionBook
+        The one motion.
+    response_timeout : float
+        Wall s for planner and controller to accept a move.
+    epoch_ns : int
+        Offset of the stamps (0 in fast mode), ns.
+    """
+
+    def __init__(self, node, core, book, response_timeout, epoch_ns):
+        self.node, self.core, self.book = node, core, book
+        self.response_timeout = float(response_timeout)
+        self.epoch_ns = int(epoch_ns)
+        self.request_pub = node.create_publisher(MotionRequest, topics.MOTION_REQUEST, topics.RELIABLE)
+
+    def missing_node(self):
+        """Why no motion can run now (planner or controller absent), or ""."""
+        ns = self.node.get_namespace()
+        if self.node.count_subscribers(topics.MOTION_REQUEST) == 0:
+            return f"planner not running: nobody subscribes to {ns}/{topics.MOTION_REQUEST}"
+        if self.node.count_subscribers(topics.PLANNED_TRAJECTORY) == 0:
+            return f"controller not running: nobody subscribes to {ns}/{topics.PLANNED_TRAJECTORY}"
+        return ""
+
+    async def run(self, goal, velocity, wait, reason=""):
+        """Run the move ``goal`` (refused with ``reason`` when not empty); returns its :class:`Outcome`.
+
+        With ``wait`` the outcome is the motion's end; without, its acceptance.
+        """
+        if reason:
+            return Outcome(False, reason, ErrorCode.INVALID_GOAL)
+        missing = self.missing_node()
+        if missing:
+            return Outcome(False, missing, ErrorCode.NODE_MISSING)
+        busy = self.book.busy_reason()
+        if busy:
+            return Outcome(False, busy, ErrorCode.BUSY)
+        m = self.core.measurement()
+        goal.velocity = float(velocity)
+        goal.start_position = m.position.tolist()
+        record = self.book.open(goal.type, wait, time.monotonic() + self.response_timeout,
+                                self.core.stats.watchdog_trips)
+        goal.motion_id = record.motion_id
+        ns_to_stamp(self.epoch_ns + m.stamp_ns, goal.stamp)
+        record.request, record.sent_at = goal, time.monotonic()
+        self.request_pub.publish(goal)
+        await record.accepted
+        if not record.accepted.result():
+            return Outcome(False, record.message, record.error_code, record.motion_id)
+        if wait:
+            await record.finished
+            return Outcome(record.state == MotionState.SUCCEEDED, record.message, record.error_code,
+                           record.motion_id)
+        return Outcome(True, f"motion {record.motion_id} accepted: {record.message}", ErrorCode.SUCCESSFUL,
+                       record.motion_id)
+
+    def on_status(self, msg):
+        """A ``motion_status`` message: update the book; a motion that ended makes the core finish or hold."""
+        record = self.book.update(msg)
+        if record is None or not record.state.terminal:
+            return
+        if record.state == MotionState.SUCCEEDED:
+            self.core.finish()
+        elif record.state in (MotionState.ABORTED, MotionState.PREEMPTED):
+            self.core.hold()
+
+    def stop(self):
+        """Controlled stop of the arm and end of the motion; returns the stopped motion's id or None."""
+        self.core.stop()
+        stopped = self.book.stop("stopped by the stop service; arm holding")
+        if stopped is not None:
+            self.request_pub.publish(MotionRequest(type=MotionRequest.TYPE_STOP, motion_id=stopped))
+        return stopped
+
+    def check_deadlines(self):
+        """Re-send an unanswered request; fail a motion whose planner/controller went silent (wall budget)."""
+        now = time.monotonic()
+        again = self.book.resend_due(now, RESEND_INTERVAL_S)
+        if again is not None:
+            self.request_pub.publish(again)
+        if self.book.expire(now, self.core.stats.watchdog_trips, self.response_timeout):
+            self.core.hold()

@@ -1,0 +1,180 @@
+"""The servo loop thread of the driver: paced physics steps, state publication, lockstep with the controller.
+
+Every control period the loop steps the servo core (physics + PID) and
+writes the encoder reading to the read server's shared memory; every
+``decimation`` steps it takes the waiting ``joint_command`` messages,
+publishes ``joint_states``, ``ee_pose`` (and ``/clock`` in fast mode) and, in
+fast mode during a motion, waits for the command answering that state
+(lockstep), so that the closed loop does not depend on the machine's speed.
+
+``joint_command`` is taken by this thread itself, from a node of its own that
+no executor spins: no hand-over between threads from a state to the command
+answering it.
+"""
+
+import array
+import threading
+import time
+
+import rclpy
+from geometry_msgs.msg import PoseStamped
+from rosgraph_msgs.msg import Clock
+from sensor_msgs.msg import JointState
+
+from dexter_common import topics
+from dexter_common.conversions import ns_to_stamp, transform_to_pose_msg
+from dexter_common.rcl_wait import EntityWaitSet, take_message
+from dexter_interfaces.msg import JointCommand
+from dexter_model.kernel import FusedKernel
+
+from .pacing import Pacer
+
+#: Node name of the servo loop's own node (takes joint_command).
+SERVO_NODE_NAME = "dexter_driver_servo"
+
+
+class ServoLoop:
+    """Runs the servo core in a thread of its own.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The driver node (publishers, context, namespace).
+    core : dexter_driver.hardware.core.DriverCore
+        The servo core.
+    book : dexter_driver.motion.MotionBook
+        The motion book (busy, pending, lockstep state).
+    gate : dexter_driver.command_gate.CommandGate
+        Applies the commands taken.
+    settings : dexter_driver.settings.DriverSettings
+        Mode, rates and timeouts.
+    epoch_ns : int
+        Offset added to sim-time stamps (wall time at start in realtime mode, 0 in fast mode), ns.
+    share : dexter_driver.state_share.StateWriter or None
+        Shared encoder reading for the read-server process.
+    """
+
+    def __init__(self, node, core, book, gate, settings, epoch_ns, share=None):
+        self.node, self.core, self.book, self.gate, self.settings = node, core, book, gate, settings
+        self.epoch_ns = int(epoch_ns)
+        self.share = share
+        self.fast = settings.fast
+        self.decimation = settings.decimation
+        self.kinematics = FusedKernel(core.model)  # the state publisher's FK, a few us per call
+        self.joint_state_pub = node.create_publisher(JointState, topics.JOINT_STATES, topics.STREAM_DEPTH)
+        self.ee_pose_pub = node.create_publisher(PoseStamped, topics.EE_POSE, topics.STREAM_DEPTH)
+        self.clock_pub = node.create_publisher(Clock, topics.CLOCK, topics.STREAM_DEPTH) if self.fast else None
+        self._state_msg = JointState(name=list(core.model.joint_names))
+        self._pose_msg = PoseStamped()
+        self._pose_msg.header.frame_id = "base_link"
+        self._servo_node = rclpy.create_node(SERVO_NODE_NAME, namespace=node.get_namespace(), context=node.context)
+        self._command_sub = self._servo_node.create_subscription(JointCommand, topics.JOINT_COMMAND, gate.apply,
+                                                                 topics.RELIABLE)
+        self._wait_set = EntityWaitSet(node.context, subscriptions=[self._command_sub])
+        self.pacer = Pacer(core.period, fast=self.fast, idle_rtf=settings.fast_idle_rtf,
+                           max_catch_up_steps=settings.max_catch_up_steps,
+                           steps_per_wakeup=settings.steps_per_wakeup or self.decimation)
+        #: CPU time of the loop thread: physics + PID + publishing, without the waits, s.
+        self.cpu_s = 0.0
+        self._running = True
+        self._thread = threading.Thread(target=self._loop, name="servo-loop", daemon=True)
+
+    def start(self):
+        """Start the thread."""
+        self._thread.start()
+
+    @property
+    def running(self):
+        """True until :meth:`close` or a shutdown of the context."""
+        return self._running
+
+    def _loop(self):
+        try:
+            self._run()
+        except Exception:  # noqa: BLE001 - a publish racing the shutdown is expected; anything else is not
+            if self.node.context.ok():
+                raise
+        finally:
+            if self.share is not None:
+                self.share.mark_stopped()
+
+    def _run(self):
+        core, share = self.core, self.share
+        cpu_started = time.thread_time()
+        while self._running:
+            self.pacer.pace(core.steps, busy=self._busy_or_closing, wait=self.book.wait_for_change)
+            measurement = core.step()
+            if share is not None:
+                share.write(measurement.time, measurement.values[0])
+            if (core.steps - 1) % self.decimation == 0:
+                self._take_commands()
+                self.publish_state(measurement)
+                now = time.thread_time()
+                self.cpu_s += now - cpu_started
+                if self.fast:
+                    self._lockstep(measurement)
+                cpu_started = time.thread_time()
+
+    def _take_commands(self):
+        """Apply every joint_command that arrived since the last look (a cheap take, no wait)."""
+        while True:
+            msg = take_message(self._command_sub)
+            if msg is None:
+                return
+            self.gate.apply(msg)
+
+    def _busy_or_closing(self):
+        return self.book.busy() or not self._running
+
+    def _lockstep(self, m):
+        """Fast mode: wait for the planner's answer, then for the command answering state ``m``."""
+        give_up = time.monotonic() + 2.0 * self.settings.response_timeout
+        while self._running and self.book.has_pending() and time.monotonic() < give_up:
+            self.book.wait_for_change(0.01)
+            self._take_commands()
+        if not self.book.lockstep_active():
+            return
+        # The controller answers this state (the first one at or after the request when a motion starts).
+        wanted = self.epoch_ns + m.stamp_ns
+        deadline = time.monotonic() + self.settings.lockstep_timeout
+        while self._running and self.gate.last_stamp_ns < wanted and self.book.lockstep_active():
+            remaining = deadline - time.monotonic()
+            if remaining <= 0.0:
+                break
+            self._wait_set.wait(min(remaining, 0.01) * 1e9)
+            self._take_commands()
+
+    def publish_state(self, m):
+        """Publish the state of measurement ``m`` (joint_states, ee_pose, /clock in fast mode)."""
+        if not self.node.context.ok():
+            self._running = False  # shutting down: the publishers are gone
+            return
+        msg = self._state_msg
+        stamp = ns_to_stamp(self.epoch_ns + m.stamp_ns, msg.header.stamp)
+        position, velocity, effort = m.values
+        msg.position = array.array("d", position)
+        msg.velocity = array.array("d", velocity)
+        msg.effort = array.array("d", effort)
+        self.joint_state_pub.publish(msg)
+        pose = self._pose_msg
+        pose.header.stamp = stamp
+        transform_to_pose_msg(self.kinematics.fk(position), pose.pose)
+        self.ee_pose_pub.publish(pose)
+        if self.clock_pub is not None:
+            self.clock_pub.publish(Clock(clock=stamp))
+
+    @property
+    def alive(self):
+        """True while the loop thread runs."""
+        return self._thread.is_alive()
+
+    def halt(self, timeout=2.0):
+        """Stop the thread (waking a paused loop) and wait up to ``timeout`` s for it."""
+        self._running = False
+        self.book.wake()
+        self._thread.join(timeout=timeout)
+
+    def close(self):
+        """Stop the thread and destroy the servo node."""
+        self.halt()
+        self._servo_node.destroy_node()

@@ -1,0 +1,65 @@
+"""Every setting of the driver node, declared once (defaults from the robot configuration, ROS parameters by name)."""
+
+from dataclasses import dataclass
+from enum import Enum
+
+from dexter_model.settings import SettingsBase, setting
+
+
+class Mode(str, Enum):
+    """How simulated time relates to the wall clock."""
+
+    REALTIME = "realtime"
+    FAST = "fast"
+
+
+class ReadServerKind(str, Enum):
+    """Who answers read_arm_q / read_arm_c."""
+
+    PROCESS = "process"
+    NODE = "node"
+
+
+@dataclass(frozen=True)
+class DriverSettings(SettingsBase):
+    """The driver's parameters; each field is a ``dexter_driver`` parameter of the same name."""
+
+    mode: str = setting("realtime: paced to the wall clock; fast: as fast as possible, publishes /clock",
+                        default=Mode.REALTIME.value, choices=tuple(m.value for m in Mode))
+    control_rate_hz: float = setting("physics step and PID rate, Hz (simulated time advances one period per step)",
+                                     config_key="driver.control_rate_hz", low=100.0, high=3000.0)
+    state_rate_hz: float = setting("joint_states / ee_pose publish rate, Hz of simulated time",
+                                   config_key="driver.state_rate_hz", low=1.0, high=1000.0)
+    command_timeout: float = setting("s of simulated time past the last joint_command sample before the arm holds",
+                                     config_key="driver.command_timeout_s", low=0.001, high=10.0)
+    payload: bool = setting("simulate the configured 2 kg payload at the end effector", default=False)
+    gravity_compensation: bool = setting(
+        "add the simulator's gravity torque inside the driver (off: the controller's feed-forward provides it)",
+        default=False)
+    gui: bool = setting("open a PyBullet window (needs a display; default headless DIRECT mode)", default=False)
+    fast_idle_rtf: float = setting(
+        "fast mode: maximum real-time factor while no motion runs; 0 pauses until a motion, < 0 unlimited",
+        default=5.0, low=-1.0, high=1000.0)
+    lockstep_timeout: float = setting("fast mode: wall s to wait for the command answering a state before "
+                                      "stepping on", default=0.5, low=0.001, high=10.0)
+    response_timeout: float = setting("wall s to wait for the planner and controller to accept a move before "
+                                      "refusing it", default=2.0, low=0.1, high=2.0)
+    steps_per_wakeup: int = setting(
+        "realtime mode and fast idle: control steps run per wake-up of the loop; 0 = control_rate_hz / "
+        "state_rate_hz (one wake-up per state publication), 1 = one per control period", default=0, low=0, high=100)
+    read_server: str = setting(
+        "who answers read_arm_q / read_arm_c: process = a helper process reading the encoder values from shared "
+        "memory (never competes with the servo loop; Linux), node = this node itself",
+        default=ReadServerKind.PROCESS.value, choices=tuple(k.value for k in ReadServerKind))
+    max_catch_up_steps: int = setting("realtime mode: largest backlog of periods caught up after a stall",
+                                      default=50, low=1, high=100000)
+
+    @property
+    def fast(self):
+        """True in fast mode."""
+        return self.mode == Mode.FAST.value
+
+    @property
+    def decimation(self):
+        """Control steps per state publication."""
+        return max(1, int(round(self.control_rate_hz / self.state_rate_hz)))
