@@ -25,6 +25,7 @@ __all__ = [
     "as_matrix",
     "positive_scalar",
     "knot_times",
+    "knots_and_rows",
     "hermite",
     "hermite_point",
     "segment_index",
@@ -91,6 +92,16 @@ def knot_times(times):
             f"times must be strictly increasing: times[{i + 1}] = {t[i + 1]} "
             f"<= times[{i}] = {t[i]}")
     return t - t[0]
+
+
+def knots_and_rows(times, rows, name):
+    """Knot times shifted to 0 and a finite ``(k, n)`` array of one row per knot (copies), ``n >= 1``."""
+    knots = knot_times(times)
+    k = knots.shape[0]
+    values = np.array(rows, dtype=float)
+    if values.ndim != 2 or values.shape[0] != k or values.shape[1] == 0:
+        raise ValueError(f"{name} must have shape ({k}, n), got {values.shape}")
+    return knots, as_matrix(values, name, values.shape)
 
 
 def as_matrix(x, name, shape):
@@ -282,14 +293,9 @@ class SampledTrajectory(Trajectory):
     """
 
     def __init__(self, times, Q, QD, QDD=None):
-        self.knots = knot_times(times)
-        k = self.knots.shape[0]
-        Q = np.array(Q, dtype=float)
-        if Q.ndim != 2 or Q.shape[0] != k or Q.shape[1] == 0:
-            raise ValueError(f"Q must have shape ({k}, n), got {Q.shape}")
-        self.Q = as_matrix(Q, "Q", Q.shape)
-        self.QD = as_matrix(QD, "QD", Q.shape)
-        self.QDD = None if QDD is None else as_matrix(QDD, "QDD", Q.shape)
+        self.knots, self.Q = knots_and_rows(times, Q, "Q")
+        self.QD = as_matrix(QD, "QD", self.Q.shape)
+        self.QDD = None if QDD is None else as_matrix(QDD, "QDD", self.Q.shape)
         self.q_start, self.q_goal = self.Q[0].copy(), self.Q[-1].copy()
         self.duration = float(self.knots[-1])
 

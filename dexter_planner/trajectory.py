@@ -18,8 +18,8 @@ given by samples (:class:`~dexter_model.trajectory.SampledTrajectory`) in
 
 import numpy as np
 
-from dexter_model.trajectory import (Trajectory, as_limits, as_matrix, as_vector, hermite, knot_times,
-                                     positive_scalar, segment_index)
+from dexter_model.trajectory import (Trajectory, as_limits, as_vector, hermite, knots_and_rows, positive_scalar,
+                                     segment_index)
 
 from .timing import (checked_duration, quintic_law, quintic_min_time, trapezoidal_timing)
 
@@ -260,13 +260,8 @@ class CubicSpline(Trajectory):
     """
 
     def __init__(self, times, points, v0=None, v1=None):
-        self.knots = knot_times(times)
-        k = self.knots.shape[0]
-        pts = np.array(points, dtype=float)
-        if pts.ndim != 2 or pts.shape[0] != k or pts.shape[1] == 0:
-            raise ValueError(f"points must have shape ({k}, n), got {pts.shape}")
-        self.points = as_matrix(pts, "points", pts.shape)
-        n = pts.shape[1]
+        self.knots, self.points = knots_and_rows(times, points, "points")
+        n = self.points.shape[1]
         self.q_start, self.q_goal = self.points[0].copy(), self.points[-1].copy()
         self.duration = float(self.knots[-1])
         v0 = as_vector(0.0 if v0 is None else v0, "v0", n, broadcast=True)
