@@ -172,20 +172,20 @@ class MotionBook:
             return record.request
 
     def expire(self, now, watchdog_trips, response_timeout):
-        """Fail a motion whose planner/controller went silent; returns True if one was failed."""
+        """Fail a motion whose planner/controller went silent; returns the error code it ended with, or None."""
         with self._cv:
             record = self._current
             if record is None:
-                return False
+                return None
             if record.state == PENDING and now > record.deadline:
                 self._close(record, MotionState.ABORTED,
                             f"no answer from the planner and controller within {response_timeout:.1f} s "
                             "(are dexter_planner and dexter_controller running?); the arm did not move",
                             ErrorCode.NO_RESPONSE)
-                return True
+                return ErrorCode.NO_RESPONSE
             if record.state != PENDING and watchdog_trips > record.watchdog_trips:
                 self._close(record, MotionState.ABORTED,
-                            "controller stopped sending joint_command during the motion; arm holding position",
-                            ErrorCode.COMMANDS_LOST)
-                return True
-            return False
+                            "controller stopped sending joint_command during the motion: controlled stop at the "
+                            "joints' acceleration limits along the path, then holding", ErrorCode.COMMANDS_LOST)
+                return ErrorCode.COMMANDS_LOST
+            return None

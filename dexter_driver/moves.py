@@ -143,5 +143,7 @@ class MoveRunner:
         again = self.book.resend_due(now, RESEND_INTERVAL_S)
         if again is not None:
             self.request_pub.publish(again)
-        if self.book.expire(now, self.core.stats.watchdog_trips, self.response_timeout):
+        # Lost commands: the core is already braking to a stop along the path; holding the measured
+        # position instead would be an abrupt stop with a rebound.
+        if self.book.expire(now, self.core.stats.watchdog_trips, self.response_timeout) == ErrorCode.NO_RESPONSE:
             self.core.hold()

@@ -132,8 +132,8 @@ class ServoLoop:
         while self._running and self.book.has_pending() and time.monotonic() < give_up:
             self.book.wait_for_change(0.01)
             self._take_commands()
-        if not self.book.lockstep_active():
-            return
+        if not self.book.lockstep_active() or self.core.braking:
+            return  # no motion, or its commands are lost: the core brakes on its own
         # The controller answers this state (the first one at or after the request when a motion starts).
         wanted = self.epoch_ns + m.stamp_ns
         deadline = time.monotonic() + self.settings.lockstep_timeout

@@ -60,6 +60,17 @@ class DriverSettings(SettingsBase):
         return self.mode == Mode.FAST.value
 
     @property
+    def brake_after(self):
+        """Sim s after a command's stamp at which, no newer command having come, the arm brakes to a stop.
+
+        The command answering a state is applied from the step after the next state in fast mode
+        (lockstep), and up to one state period later in realtime mode (the loop wakes once per state);
+        half a control period on top keeps the comparison clear of rounding.
+        """
+        periods = 1 if self.fast else 2
+        return periods * self.decimation / self.control_rate_hz + 0.5 / self.control_rate_hz
+
+    @property
     def decimation(self):
         """Control steps per state publication."""
         return max(1, int(round(self.control_rate_hz / self.state_rate_hz)))

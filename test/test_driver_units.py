@@ -160,28 +160,6 @@ def test_refused_command_leaves_the_arm_holding(model):
         core.close()
 
 
-def test_stale_command_stream_trips_the_watchdog_and_holds(model):
-    core = DriverCore(model, command_timeout=0.02)
-    try:
-        q0 = core.measurement().position.copy()
-        times = np.arange(0.0, 0.04, 0.004)
-        ramp = np.tile(q0, (times.size, 1))
-        ramp[:, 3] += 0.5 * times  # 0.5 rad/s on J3
-        vel = np.zeros_like(ramp)
-        vel[:, 3] = 0.5
-        assert core.command(core.time, times, ramp.ravel(), vel.ravel(), np.zeros(ramp.size)) == ""
-        for _ in range(100):
-            core.step()
-        assert core.watchdog_tripped and core.stats.watchdog_trips == 1
-        held = core.measurement().position.copy()
-        for _ in range(500):
-            core.step()
-        assert np.abs(np.degrees(core.measurement().position - held)).max() < 0.05
-        assert core.measurement().position[3] < q0[3] + 0.5 * 0.1  # did not run on along the ramp
-    finally:
-        core.close()
-
-
 def test_stop_ramp_decelerates_within_limits_and_ends_at_rest(model):
     q = model.home.copy()
     v = np.array([0.3, -0.2, 0.1, 0.0, 0.4, -0.4, 0.5, 0.1])

@@ -89,7 +89,13 @@ class DriverCore:
     control_rate_hz : float
         Physics and PID rate, Hz (one physics step per control period).
     command_timeout : float
-        Sim seconds past the last reference sample before the watchdog holds.
+        Sim seconds past the last reference sample of a motion's newest command before the watchdog
+        trips (the motion is over: its later commands are refused).
+    brake_after : float, optional
+        Sim seconds after the stamp of the newest command at which, no newer command having come, the
+        reference brakes to a stop along its path (a controlled stop at the joints' acceleration limits,
+        then a hold where it ends); a command arriving later takes over again. None: at the end of the
+        command's horizon.
     payload : bool
         Simulate the configured payload at the end effector.
     gravity_compensation : bool
@@ -99,7 +105,7 @@ class DriverCore:
     """
 
     def __init__(self, model, control_rate_hz=1000.0, command_timeout=0.02, payload=False,
-                 gravity_compensation=False, gui=False):
+                 gravity_compensation=False, gui=False, brake_after=None):
         driver = model.config["driver"]
         self.model = model
         self.n = model.n
@@ -107,6 +113,7 @@ class DriverCore:
         self.period = 1.0 / self.rate
         self._integer_rate = int(self.rate) if self.rate.is_integer() else 0
         self.command_timeout = float(command_timeout)
+        self.brake_after = None if brake_after is None else float(brake_after)
         self.gravity_compensation = bool(gravity_compensation)
         self.sim = ArmSimulation(model, self.period, payload=payload, gui=gui)
         enc = model.config["encoders"]
@@ -125,6 +132,12 @@ class DriverCore:
         self._hold = None
         self._last_effort = [0.0] * self.n
         self.watchdog_tripped = False
+        # The newest command of a motion: when to brake without a newer one, when the watchdog trips.
+        self._brake_at = None
+        self._commanded_until = None
+        self._command_motion = 0
+        self._tripped_motion = 0
+        self.braking = False
         self._zeros = [0.0] * self.n
         self._reset_to(model.home)
 
@@ -174,6 +187,13 @@ class DriverCore:
         motion_id : int
             Motion the command belongs to.
         """
+        motion_id = int(motion_id)
+        if motion_id and motion_id == self._tripped_motion:
+            reason = f"command of motion {motion_id} after its watchdog tripped (stale)"
+            with self._lock:
+                self.stats.refused_commands += 1
+                self.stats.last_refusal = reason
+            return reason
         times = float(stamp) + np.asarray(sample_times, dtype=float)
         position = np.asarray(position, dtype=float)
         velocity = np.asarray(velocity, dtype=float)
@@ -187,7 +207,7 @@ class DriverCore:
             return reason
         count = times.size
         horizon = Horizon(times, position.reshape(count, self.n), velocity.reshape(count, self.n),
-                          effort.reshape(count, self.n), int(motion_id))
+                          effort.reshape(count, self.n), motion_id, stamp=float(stamp))
         with self._lock:
             self._pending = Track(horizon)
         return ""
@@ -242,10 +262,16 @@ class DriverCore:
                     self.pid.add_integral_torque(-np.asarray(horizon.sample(self.time)[2]))
                 self._horizon = horizon
                 self.watchdog_tripped = False
+                self.braking = False
+                self._command_motion = horizon.motion_id
+                self._commanded_until = horizon.end_time
+                self._brake_at = horizon.end_time if self.brake_after is None else min(
+                    horizon.stamp + self.brake_after, horizon.end_time)
             case Finish():
                 if self._horizon is not None:
                     self._enter_hold(self._horizon.position[-1])
             case Stop():
+                self._forget_commands()
                 m = self._measurement
                 effort = self._last_effort if self._horizon is not None else self._zeros
                 self._horizon = stop_ramp(self.time, np.array(q_meas), m.velocity, np.array(effort),
@@ -253,8 +279,29 @@ class DriverCore:
             case Hold(position):
                 self._enter_hold(q_meas if position is None else position)
 
-    def _enter_hold(self, position):
-        """Hold ``position``, carrying the last feed-forward torque into the integrator (bumpless)."""
+    def _forget_commands(self):
+        """No command stream is expected any more (a stop, a hold, a finished motion)."""
+        self._brake_at = self._commanded_until = None
+        self.braking = False
+
+    def _brake(self, t):
+        """Commands overdue: a controlled stop from the reference at ``t``, along its path."""
+        position, velocity, effort = self._horizon.state_at(t)
+        self._horizon = stop_ramp(t, np.array(position), np.array(velocity), np.array(effort),
+                                  self.model.limits.acceleration, self.lower, self.upper, 4.0 * self.period,
+                                  dynamics=self.sim.inverse_dynamics)
+        self._brake_at = None
+        self.braking = True
+        return self._horizon
+
+    def _enter_hold(self, position, keep_watch=False):
+        """Hold ``position``, carrying the last feed-forward torque into the integrator (bumpless).
+
+        ``keep_watch``: the end of a controlled stop for lost commands; the watchdog still trips
+        if no command comes, so that the motion ends as failed.
+        """
+        if not keep_watch:
+            self._forget_commands()
         if self._horizon is not None:
             self.pid.add_integral_torque(self._last_effort)
             self._last_effort = self._zeros
@@ -273,14 +320,15 @@ class DriverCore:
         if self._pending is not None:  # unlocked peek: a new command is at worst seen one step later
             self._take_pending(q_meas)
         horizon = self._horizon
-        if horizon is not None and horizon.hold_after and t > horizon.end_time:
-            self._enter_hold(horizon.position[-1])
-            horizon = None
-        elif horizon is not None and t > horizon.end_time + self.command_timeout:
-            self.stats.watchdog_trips += 1
-            self.watchdog_tripped = True
-            self._enter_hold(q_meas)
-            horizon = None
+        if horizon is not None:
+            if horizon.hold_after:
+                if t > horizon.end_time:
+                    self._enter_hold(horizon.position[-1], keep_watch=self.braking)
+                    horizon = None
+            elif self._brake_at is not None and t > self._brake_at:
+                horizon = self._brake(t)
+        if self._commanded_until is not None and t > self._commanded_until + self.command_timeout:
+            self._trip()
         if horizon is None:
             reference, reference_velocity, feedforward = self._hold, self._zeros, self._zeros
         else:
@@ -295,6 +343,13 @@ class DriverCore:
             self._measurement = measurement
         self._steps += 1
         return measurement
+
+    def _trip(self):
+        """The motion's command stream stopped: count it; the controlled stop runs on, then the arm holds."""
+        self.stats.watchdog_trips += 1
+        self.watchdog_tripped = True
+        self._tripped_motion = self._command_motion
+        self._commanded_until = None
 
     def close(self):
         """Release the simulation."""

@@ -30,6 +30,8 @@ class Horizon:
     hold_after : bool
         At the end, hold the last sample (a planned end, e.g. a stop ramp)
         instead of waiting for more commands until the watchdog trips.
+    stamp : float
+        Sim time (s) of the state the command answers (None for the driver's own ramps).
     """
 
     times: np.ndarray
@@ -38,6 +40,7 @@ class Horizon:
     effort: np.ndarray
     motion_id: int = 0
     hold_after: bool = False
+    stamp: float = None
     end_time: float = field(init=False)
     _samples: list = field(init=False, repr=False)
     _times: list = field(init=False, repr=False)
@@ -68,6 +71,14 @@ class Horizon:
         (p0, v0, e0), (p1, v1, e1) = self._samples[k], self._samples[k + 1]
         position, velocity = hermite_point(s, h, p0, v0, p1, v1)
         return position, velocity, [a + s * (b - a) for a, b in zip(e0, e1)]
+
+    def state_at(self, t):
+        """Reference at sim time ``t`` as three lists; past the last sample it runs on along the last
+        sample's velocity (where a controlled stop starts from when the commands stop)."""
+        if t <= self.end_time:
+            return self.sample_lists(t)
+        (p, v, e), late = self._samples[-1], t - self.end_time
+        return [a + b * late for a, b in zip(p, v)], v, e
 
     def sample(self, t):
         """Reference (position, velocity, effort) at sim time ``t`` as arrays; clamped outside the horizon."""
@@ -115,31 +126,49 @@ def validate_horizon(times, position, velocity, effort, lower, upper, effort_lim
     return ""
 
 
-def stop_ramp(t, position, velocity, effort, deceleration, lower, upper, dt):
-    """Horizon that brings every joint to rest at its maximum deceleration.
+def stop_ramp(t, position, velocity, effort, deceleration, lower, upper, dt, dynamics=None):
+    """Horizon that brings the arm to rest along its path, no joint decelerating faster than its limit.
+
+    The joints are synchronised: all stop at the same instant ``T = max |v_j| / a_j``,
+    joint ``j`` decelerating at ``|v_j| / T <= a_j``, so the reference moves
+    along the direction of ``velocity`` (the tangent of the path it was on)
+    instead of each joint stopping on its own.
 
     Parameters
     ----------
     t : float
         Sim time of the start, s.
     position, velocity, effort : numpy.ndarray
-        Measured state (rad, rad/s) and the feed-forward torque to keep (N m).
+        State to brake from (rad, rad/s) and the feed-forward torque to keep (N m).
     deceleration : numpy.ndarray
-        Per-joint deceleration, rad/s^2.
+        Per-joint deceleration limit, rad/s^2.
     lower, upper : numpy.ndarray
         Joint limits, rad; the ramp never leaves them.
     dt : float
         Sample spacing, s.
+    dynamics : callable, optional
+        ``dynamics(q, qd, qdd)``: inverse dynamics, N m. When given, the feed-forward of every sample
+        is ``effort`` plus the change of the inverse dynamics from the start pose at rest: the
+        braking torque and the velocity terms along the ramp, and the change of gravity. The joint integrators are then not loaded
+        with the braking torque and do not pull the arm back once it has stopped.
 
     Returns
     -------
     Horizon
         Ends at rest with ``hold_after`` set.
     """
-    stop_time = np.abs(velocity) / deceleration
-    offsets = np.arange(0.0, float(stop_time.max()) + dt, dt)
-    tau = np.minimum(offsets[:, None], stop_time[None, :])
-    sign = np.sign(velocity)
-    q = np.clip(position + velocity * tau - 0.5 * sign * deceleration * tau * tau, lower, upper)
-    qd = velocity - sign * deceleration * tau
-    return Horizon(t + offsets, q, qd, np.tile(effort, (offsets.size, 1)), hold_after=True)
+    velocity = np.asarray(velocity, dtype=float)
+    stop_time = float(np.max(np.abs(velocity) / deceleration))
+    offsets = np.arange(0.0, stop_time + dt, dt)
+    tau = np.minimum(offsets, stop_time)[:, None]
+    # q = q0 + v (tau - tau^2 / 2T): each joint's speed falls linearly to 0 at T.
+    fraction = tau - 0.5 * tau * tau / stop_time if stop_time > 0.0 else 0.0 * tau
+    q = np.clip(position + velocity * fraction, lower, upper)
+    qd = velocity * (1.0 - tau / stop_time) if stop_time > 0.0 else 0.0 * (velocity + tau)
+    efforts = np.tile(np.asarray(effort, dtype=float), (offsets.size, 1))
+    if dynamics is not None and stop_time > 0.0:
+        braking = -velocity / stop_time
+        at_rest = dynamics(position, velocity, 0.0 * velocity)
+        for k, (qk, qdk, tk) in enumerate(zip(q, qd, tau[:, 0])):
+            efforts[k] += dynamics(qk, qdk, braking if tk < stop_time else 0.0 * braking) - at_rest
+    return Horizon(t + offsets, q, qd, efforts, hold_after=True)

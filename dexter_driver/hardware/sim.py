@@ -93,6 +93,11 @@ class ArmSimulation:
         return np.array(pybullet.calculateInverseDynamics(self.body, list(map(float, q)), zeros, zeros,
                                                           physicsClientId=self.client))
 
+    def inverse_dynamics(self, q, qd, qdd):
+        """Joint torques (N m) for positions ``q``, velocities ``qd`` and accelerations ``qdd`` (rad, /s, /s^2)."""
+        return np.array(pybullet.calculateInverseDynamics(self.body, list(map(float, q)), list(map(float, qd)),
+                                                          list(map(float, qdd)), physicsClientId=self.client))
+
     def frame_poses(self):
         """Poses of DH frames 1..n and of the end effector in the base frame.
 
