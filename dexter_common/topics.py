@@ -20,5 +20,10 @@ STOP = "stop"
 
 #: The internal topics between driver, planner and controller: every message counts.
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+#: Services (server and clients). Keep-all history: a reliable writer then keeps every answer (and
+#: request) until the other side has acknowledged it. The default keep-last 10 lets a burst of
+#: answers to busy clients overwrite answers not yet acknowledged, and those requests never get a
+#: response (seen with 2 clients reading flat out: 6 lost in 3,000).
+SERVICE_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_ALL)
 #: Sensor-like streams (joint_states, ee_pose, /clock, /diagnostics): the newest sample matters.
 STREAM_DEPTH = 10

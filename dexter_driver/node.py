@@ -87,12 +87,18 @@ class DriverNode(Node):
         else:
             if p.read_server == ReadServerKind.PROCESS.value:
                 self.get_logger().warning("no os.memfd_create on this platform: read services served by this node")
-            self.create_service(ReadArmQ, topics.READ_ARM_Q, self._read_arm_q, callback_group=group)
-            self.create_service(ReadArmC, topics.READ_ARM_C, self._read_arm_c, callback_group=group)
-        self.create_service(MoveArmQ, topics.MOVE_ARM_Q, self._move_arm_q, callback_group=group)
-        self.create_service(MoveArmC, topics.MOVE_ARM_C, self._move_arm_c, callback_group=group)
-        self.create_service(MoveArmC7, topics.MOVE_ARM_C7, self._move_arm_c7, callback_group=group)
-        self.create_service(Trigger, topics.STOP, self._stop, callback_group=group)
+            self.create_service(ReadArmQ, topics.READ_ARM_Q, self._read_arm_q, qos_profile=topics.SERVICE_QOS,
+                            callback_group=group)
+            self.create_service(ReadArmC, topics.READ_ARM_C, self._read_arm_c, qos_profile=topics.SERVICE_QOS,
+                            callback_group=group)
+        self.create_service(MoveArmQ, topics.MOVE_ARM_Q, self._move_arm_q, qos_profile=topics.SERVICE_QOS,
+                            callback_group=group)
+        self.create_service(MoveArmC, topics.MOVE_ARM_C, self._move_arm_c, qos_profile=topics.SERVICE_QOS,
+                            callback_group=group)
+        self.create_service(MoveArmC7, topics.MOVE_ARM_C7, self._move_arm_c7, qos_profile=topics.SERVICE_QOS,
+                            callback_group=group)
+        self.create_service(Trigger, topics.STOP, self._stop, qos_profile=topics.SERVICE_QOS,
+                            callback_group=group)
         self.create_timer(0.02, self.moves.check_deadlines, callback_group=group)
         self.create_timer(1.0, self._publish_diagnostics, callback_group=group)
 

@@ -68,7 +68,8 @@ class ReadServer:
         self._fills = {}
         for srv_type, name, fill in ((ReadArmQ, topics.READ_ARM_Q, fill_read_arm_q),
                                      (ReadArmC, topics.READ_ARM_C, fill_read_arm_c)):
-            service = node.create_service(srv_type, name, lambda request, response: response)
+            service = node.create_service(srv_type, name, lambda request, response: response,
+                                          qos_profile=topics.SERVICE_QOS)
             self._fills[service] = fill
         self._wait_set = EntityWaitSet(node.context, services=list(self._fills))
         self.answered = 0
@@ -82,14 +83,9 @@ class ReadServer:
             if taken is None:
                 return
             response = service.srv_type.Response()
-            try:
-                reading = self.reader.read()
-            except TimeoutError as error:
-                reading, reason = None, str(error)
-            else:
-                reason = "servo loop stopped: the driver is shutting down or failed (see its log)"
+            reading = self.reader.read()
             if reading is None:
-                fill_unavailable(response, reason)
+                fill_unavailable(response, "servo loop stopped: the driver is shutting down or failed (see its log)")
             else:
                 fill(self.model, reading[0], reading[1], response)
             service.send_response(response, taken[1])

@@ -102,7 +102,7 @@ def test_step_on_joint_command_is_tracked_to_the_pid_spec(states, client):
     wait_sim_time(states, 1.0)
 
 
-def test_stale_command_stream_makes_the_arm_hold(states, client):
+def test_stale_command_stream_brakes_to_a_controlled_stop_then_holds(states, client):
     start = np.array(states[-1].position)
     times = np.arange(0.0, 0.04, 0.004)
     ramp = np.tile(start, (times.size, 1))
@@ -110,11 +110,15 @@ def test_stale_command_stream_makes_the_arm_hold(states, client):
     velocity = np.zeros_like(ramp)
     velocity[:, 0] = 0.4
     command(client, states, ramp, mode=JointCommand.MODE_TRACK, times=times, velocity=velocity)
-    wait_sim_time(states, 0.5)
+    # J0 brakes at its acceleration limit once the commands are overdue: 0.4 rad/s stops in v / a.
+    deceleration = MODEL.limits.acceleration[0]
+    wait_sim_time(states, 0.4 / deceleration + 1.0)
     held = states[-1].position[0]
     wait_sim_time(states, 1.0)
-    assert abs(np.degrees(states[-1].position[0] - held)) < 0.05
-    assert held < start[0] + 0.4 * 0.2  # it stopped soon after the last sample, not 0.5 s later
+    assert abs(np.degrees(states[-1].position[0] - held)) < 0.02  # the last of J0's slow settling
+    # No further than the horizon at speed plus the braking distance, and no spring back.
+    assert held <= start[0] + 0.4 * 0.04 + 0.4 ** 2 / (2 * deceleration) + np.radians(0.05)
+    assert held > start[0] + 0.4 ** 2 / (2 * deceleration) - np.radians(0.05)
     command(client, states, start)
     wait_sim_time(states, 1.0)
 

@@ -1,4 +1,4 @@
-"""The shared encoder reading between the servo loop and the read server (seqlock over a memory file)."""
+"""The shared encoder reading between the servo loop and the read server (two guarded slots in a memory file)."""
 
 import numpy as np
 import pytest
@@ -41,12 +41,43 @@ def test_the_snapshot_is_a_copy_not_a_view(pair):
     np.testing.assert_array_equal(position, np.zeros(MODEL.n))
 
 
-def test_a_write_in_progress_is_never_returned(pair):
+def test_a_write_in_progress_is_never_returned_the_previous_reading_is(pair):
     writer, reader = pair
     writer.write(1.0, np.zeros(MODEL.n))
-    writer._view[0] += 1.0  # a writer stopped between its two sequence stores
-    with pytest.raises(TimeoutError, match="mid-write"):
-        reader.read(attempts=50)
+    writer.write(2.0, np.ones(MODEL.n))
+    # A writer stopped in the middle of its third write (slot 0): the header still names slot 1.
+    slot = writer._slots[0]
+    slot[0] += 1.0
+    slot[1] = 3.0
+    slot[2:] = 7.0
+    time_s, position = reader.read()
+    assert time_s == 2.0
+    np.testing.assert_array_equal(position, np.ones(MODEL.n))
+
+
+def test_a_reader_overtaken_by_the_writer_reads_again_and_never_gives_up(pair):
+    """A writer process hammering the block while this one reads: every reading is one whole write."""
+    import multiprocessing
+
+    writer, reader = pair
+    writer.write(0.0, np.zeros(MODEL.n))
+    stop = multiprocessing.Event()
+
+    def hammer():
+        k = 1
+        while not stop.is_set():
+            writer.write(float(k), np.full(MODEL.n, float(k)))
+            k += 1
+
+    process = multiprocessing.get_context("fork").Process(target=hammer, daemon=True)
+    process.start()
+    try:
+        for _ in range(20000):
+            time_s, position = reader.read()
+            assert np.all(position == time_s)  # time and positions come from the same write
+    finally:
+        stop.set()
+        process.join(5.0)
 
 
 def test_a_stopped_servo_loop_reads_as_none(pair):

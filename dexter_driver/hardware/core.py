@@ -146,7 +146,7 @@ class DriverCore:
         self.encoders.reset(q)
         q_meas = self.encoders.position
         # Preload the integrator with the holding torque so the servo starts bumplessly.
-        holding = self.sim.gravity_torque(q_meas) if not self.gravity_compensation else np.zeros(self.n)
+        holding = self._holding_torque(q_meas)
         self.pid.reset(q_meas, integral_torque=holding)
         self._hold = q_meas.tolist()
         self._horizon = None
@@ -294,15 +294,24 @@ class DriverCore:
         self.braking = True
         return self._horizon
 
-    def _enter_hold(self, position, keep_watch=False):
+    def _holding_torque(self, q):
+        """What the joint integrators hold at rest at ``q``: gravity, unless the driver adds it itself."""
+        return np.zeros(self.n) if self.gravity_compensation else self.sim.gravity_torque(q)
+
+    def _enter_hold(self, position, keep_watch=False, stopped=False):
         """Hold ``position``, carrying the last feed-forward torque into the integrator (bumpless).
 
         ``keep_watch``: the end of a controlled stop for lost commands; the watchdog still trips
-        if no command comes, so that the motion ends as failed.
+        if no command comes, so that the motion ends as failed. ``stopped``: the end of a controlled
+        stop; the integrators start from the holding torque at ``position`` instead, so that what they
+        took up while braking (tracking transients) does not pull the arm back.
         """
         if not keep_watch:
             self._forget_commands()
-        if self._horizon is not None:
+        if stopped:
+            self.pid.set_integral_torque(self._holding_torque(position))
+            self._last_effort = self._zeros
+        elif self._horizon is not None:
             self.pid.add_integral_torque(self._last_effort)
             self._last_effort = self._zeros
         self._horizon = None
@@ -323,7 +332,7 @@ class DriverCore:
         if horizon is not None:
             if horizon.hold_after:
                 if t > horizon.end_time:
-                    self._enter_hold(horizon.position[-1], keep_watch=self.braking)
+                    self._enter_hold(horizon.position[-1], keep_watch=self.braking, stopped=True)
                     horizon = None
             elif self._brake_at is not None and t > self._brake_at:
                 horizon = self._brake(t)

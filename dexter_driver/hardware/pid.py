@@ -131,6 +131,10 @@ class JointPid:
         if integral_torque is not None:
             self.add_integral_torque(integral_torque)
 
+    def set_integral_torque(self, torque):
+        """Make the integral term exactly ``torque`` (N m), e.g. the holding torque where a stop ended."""
+        self._integral = (np.asarray(torque, dtype=float) * self._inverse_ki).tolist()
+
     def add_integral_torque(self, torque):
         """Add ``torque`` (N m) to the integral term, e.g. a feed-forward being handed over (bumpless)."""
         added = np.asarray(torque, dtype=float) * self._inverse_ki
