@@ -15,7 +15,7 @@ from dexter_model import RobotModel
 
 from .dynamics import DynamicsModel
 from .laws import MODES
-from .tracking import Tolerances, Tracker
+from .tracking import Tracker
 
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 
@@ -46,9 +46,10 @@ class ControllerNode(Node):
         self.model = RobotModel.from_yaml(declare_config(self))
         p = declare_all(self, controller_parameters(self.model.config))
         self.dynamics = DynamicsModel(self.model, payload=p["payload"])
-        tolerances = Tolerances.from_config(self.model.config["controller"], self.model.joint_names)
-        self.tracker = Tracker(self.model, self.dynamics, p["mode"], 1.0 / p["rate_hz"], p["horizon_samples"],
-                               tolerances, p["cartesian_gain"], p["status_period"], p["cartesian_position_gain"])
+        self.tracker = Tracker.from_config(self.model, self.dynamics, mode=p["mode"], rate_hz=p["rate_hz"],
+                                           horizon_samples=p["horizon_samples"], cartesian_gain=p["cartesian_gain"],
+                                           cartesian_position_gain=p["cartesian_position_gain"],
+                                           status_period=p["status_period"])
         self.min_spacing_ns = int(1e9 / p["rate_hz"]) - 1000
         self.last_update_ns = None
         self.last_motion_id = 0

@@ -144,6 +144,44 @@ class Tracker:
         self.motion = None
         self._now = None
 
+    @classmethod
+    def from_config(cls, model, dynamics, config=None, mode=None, rate_hz=None, horizon_samples=None,
+                    cartesian_gain=None, cartesian_position_gain=None, status_period=None, tolerances=None):
+        """A tracker set up from the ``controller`` section of the configuration.
+
+        The one place where that section becomes a :class:`Tracker` (node, closed loop, tests).
+
+        Parameters
+        ----------
+        model : dexter_model.RobotModel
+            Robot.
+        dynamics : dexter_control.dynamics.DynamicsModel
+            The controller's dynamics model.
+        config : dict, optional
+            Whole configuration (default ``model.config``); its ``controller`` section is read.
+        mode, rate_hz, horizon_samples, cartesian_gain, cartesian_position_gain, status_period : optional
+            Overrides of the section's ``mode``, ``rate_hz`` (Hz), ``horizon_samples``,
+            ``cartesian_gain_1_s`` (1/s), ``cartesian_position_gain`` (dimensionless) and
+            ``status_period_s`` (s): the node's parameters. None keeps the configured value.
+        tolerances : Tolerances, optional
+            Overrides the tolerances of the section.
+
+        Returns
+        -------
+        Tracker
+        """
+        section = (model.config if config is None else config)["controller"]
+
+        def value(override, key):
+            return section[key] if override is None else override
+
+        return cls(model, dynamics, value(mode, "mode"), 1.0 / float(value(rate_hz, "rate_hz")),
+                   int(value(horizon_samples, "horizon_samples")),
+                   tolerances if tolerances is not None else Tolerances.from_config(section, model.joint_names),
+                   float(value(cartesian_gain, "cartesian_gain_1_s")),
+                   float(value(status_period, "status_period_s")),
+                   float(value(cartesian_position_gain, "cartesian_position_gain")))
+
     @property
     def active(self):
         """True while a motion is being tracked."""
