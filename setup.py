@@ -9,7 +9,8 @@ PACKAGE = "dexter"
 setup(
     name=PACKAGE,
     version="0.1.0",
-    packages=find_packages(include=["dexter_model*", "dexter_driver*", "dexter_planner*", "dexter_control*", "dexter_cli*", "dexter_common*"]),
+    packages=find_packages(include=["dexter_model*", "dexter_driver*", "dexter_planner*", "dexter_control*", "dexter_cli*",
+                                    "dexter_common*", "dexter_testing*"]),
     data_files=[
         ("share/ament_index/resource_index/packages", [f"resource/{PACKAGE}"]),
         (f"share/{PACKAGE}", ["package.xml"]),

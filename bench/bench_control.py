@@ -1,4 +1,4 @@
-"""Closed-loop control benchmark: the driver core and the tracker without ROS (bench/closed_loop.py).
+"""Closed-loop control benchmark: the driver core and the tracker without ROS (dexter_testing/closed_loop.py).
 
 For each controller mode (pd_gravity, computed_torque, pid_only), with and
 without the 2 kg payload (controller model knows it; for pd_gravity also the
@@ -46,7 +46,7 @@ HERE = Path(__file__).resolve().parent
 sys.path.insert(0, str(HERE))
 sys.path.insert(0, str(HERE.parent))
 
-import closed_loop as cl  # noqa: E402
+import dexter_testing.closed_loop as cl  # noqa: E402
 from dexter_model.pose import rotation_error  # noqa: E402
 from _report import segment_distance, table  # noqa: E402
 

@@ -1,17 +1,19 @@
-"""Controller laws and tracking without ROS, closed over the simulated driver core."""
+"""Controller laws and tracking without ROS, closed over the simulated driver core (dexter_testing.closed_loop)."""
 
+import copy
+import dataclasses
 import math
 
 import numpy as np
 import pytest
 
 from dexter_control.dynamics import DynamicsModel
-from dexter_control.laws import OperationalSpaceCorrection, feedforward, task_error
+from dexter_control.laws import MODES, OperationalSpaceCorrection, feedforward, task_error
 from dexter_control.tracking import ABORTED, ACCEPTED, STOPPED, SUCCEEDED, Tolerances, Tracker
-from dexter_driver.core import DriverCore
 from dexter_model import RobotModel
 from dexter_planner.ik import IKSolver
-from dexter_planner.planning import plan_cartesian_move, plan_joint_move
+from dexter_planner.planning import plan_joint_move
+from dexter_testing.closed_loop import make_setup, plan_cartesian, plan_joint, run_move
 
 MODEL = RobotModel.from_yaml("dexter")
 CONTROLLER = MODEL.config["controller"]
@@ -24,32 +26,12 @@ def dynamics():
     d.close()
 
 
-def tracker(dynamics, mode="pd_gravity", **overrides):
-    tol = Tolerances.from_config(CONTROLLER, MODEL.joint_names)
-    for key, value in overrides.items():
-        tol = Tolerances(**{**tol.__dict__, key: value})
-    return Tracker(MODEL, dynamics, mode, 0.004, 10, tol, CONTROLLER["cartesian_gain_1_s"],
-                   cartesian_position_gain=CONTROLLER["cartesian_position_gain"])
-
-
-def run(core, tr, max_steps=20000, on_tick=None):
-    """The fast-mode loop: a command per 4th step, applied from the next step. Returns the final status."""
-    for _ in range(max_steps):
-        if core.steps % 4 == 0:
-            m = core.measurement()
-            command, status = tr.update(m.time, m.position, m.velocity)
-            if on_tick is not None:
-                on_tick(core)
-            if command is not None:
-                if command.hold:
-                    core.hold(command.hold_position)
-                else:
-                    assert core.command(m.time, command.sample_times, command.position.ravel(),
-                                        command.velocity.ravel(), command.effort.ravel()) == ""
-            if status is not None and status.state >= SUCCEEDED:
-                return status
-        core.step()
-    raise AssertionError("the motion did not end")
+@pytest.fixture
+def closed_loop(request):
+    """A fresh arm at home with its tracker (``request.param``: keywords of ``make_setup``)."""
+    setup = make_setup(model=MODEL, **getattr(request, "param", {}))
+    yield setup
+    setup.close()
 
 
 def test_computed_torque_at_rest_is_gravity(dynamics):
@@ -77,70 +59,48 @@ def test_correction_vanishes_on_the_path_and_opposes_an_error():
     assert rate @ offset > 0
 
 
-@pytest.mark.parametrize("mode", ["pd_gravity", "computed_torque", "pid_only"])
-def test_joint_move_succeeds_within_goal_tolerance(dynamics, mode):
-    core = DriverCore(MODEL)
-    try:
-        goal = MODEL.home + np.radians([10.0, -5.0, 8.0, 0.0, 6.0, 0.0, -7.0, 4.0])
-        plan = plan_joint_move(MODEL, core.measurement().position, goal, 1.0)
-        tr = tracker(dynamics, mode)
-        _, accepted = tr.start(1, False, plan.times, plan.positions, plan.velocities, plan.accelerations)
-        assert accepted.state == ACCEPTED
-        status = run(core, tr)
-        assert status.state == SUCCEEDED, status.message
-        for _ in range(500):
-            core.step()
-        error = np.degrees(np.abs(core.sim.state()[0] - goal))
-        assert error.max() <= 0.01
-    finally:
-        core.close()
+@pytest.mark.parametrize("closed_loop", [{"mode": mode} for mode in MODES], indirect=True, ids=MODES)
+def test_joint_move_succeeds_within_goal_tolerance(closed_loop):
+    goal = MODEL.home + np.radians([10.0, -5.0, 8.0, 0.0, 6.0, 0.0, -7.0, 4.0])
+    trace = run_move(closed_loop, plan_joint(closed_loop, goal, 1.0), settle_s=0.5)
+    assert trace.succeeded, trace.status.message
+    assert np.degrees(np.abs(trace.final_q_true - goal)).max() <= 0.01
 
 
-def test_cartesian_move_stays_on_the_line(dynamics):
-    core = DriverCore(MODEL)
-    try:
-        ik = IKSolver(MODEL)
-        q0 = core.measurement().position
-        T0 = MODEL.fk(q0)
-        T1 = T0.copy()
-        T1[:3, 3] += [0.15, 0.0, 0.0]
-        plan = plan_cartesian_move(MODEL, ik, q0, T1, MODEL.elbow_angle(q0), 1.0)
-        tr = tracker(dynamics)
-        tr.start(2, True, plan.times, plan.positions, plan.velocities, plan.accelerations)
-        a, b = T0[:3, 3], T1[:3, 3]
-        u = (b - a) / np.linalg.norm(b - a)
-        worst = []
-
-        def deviation(c):
-            d = MODEL.fk(c.sim.state()[0])[:3, 3] - a
-            worst.append(np.linalg.norm(d - (d @ u) * u))
-
-        status = run(core, tr, on_tick=deviation)
-        assert status.state == SUCCEEDED, status.message
-        assert 1000.0 * max(worst) <= 0.5
-        for _ in range(500):
-            core.step()
-        assert 1000.0 * np.linalg.norm(MODEL.fk(core.sim.state()[0])[:3, 3] - b) <= 0.05
-    finally:
-        core.close()
+def test_cartesian_move_stays_on_the_line(closed_loop):
+    q0 = closed_loop.core.measurement().position
+    T0 = MODEL.fk(q0)
+    T1 = T0.copy()
+    T1[:3, 3] += [0.15, 0.0, 0.0]
+    move = plan_cartesian(closed_loop, IKSolver(MODEL), T1, MODEL.elbow_angle(q0), 1.0)
+    assert move.success, move.reason
+    trace = run_move(closed_loop, move, settle_s=0.5)
+    assert trace.succeeded, trace.status.message
+    a, b = T0[:3, 3], T1[:3, 3]
+    u = (b - a) / np.linalg.norm(b - a)
+    offsets = np.array([MODEL.fk(q)[:3, 3] for q in trace.q_true]) - a
+    deviation = np.linalg.norm(offsets - np.outer(offsets @ u, u), axis=1)
+    assert 1000.0 * deviation.max() <= 0.5
+    assert 1000.0 * np.linalg.norm(MODEL.fk(trace.final_q_true)[:3, 3] - b) <= 0.05
 
 
-def test_path_tolerance_violation_aborts_and_holds(dynamics):
-    core = DriverCore(MODEL)
-    try:
-        goal = MODEL.home + np.radians([20.0, 0, 0, 0, 0, 0, 0, 0])
-        plan = plan_joint_move(MODEL, core.measurement().position, goal, 1.0)
-        tr = tracker(dynamics, path=np.full(8, np.radians(0.001)))
-        tr.start(3, False, plan.times, plan.positions, plan.velocities, plan.accelerations)
-        status = run(core, tr)
-        assert status.state == ABORTED and "path tolerance" in status.message
-        assert not tr.active
-    finally:
-        core.close()
+TIGHT_PATH = dataclasses.replace(Tolerances.from_config(CONTROLLER, MODEL.joint_names),
+                                 path=np.full(8, np.radians(0.001)))
+
+
+@pytest.mark.parametrize("closed_loop", [{"tolerances": TIGHT_PATH}], indirect=True)
+def test_path_tolerance_violation_aborts_and_holds(closed_loop):
+    goal = MODEL.home + np.radians([20.0, 0, 0, 0, 0, 0, 0, 0])
+    trace = run_move(closed_loop, plan_joint(closed_loop, goal, 1.0), settle_s=0.5)
+    assert trace.status.state == ABORTED and "path tolerance" in trace.status.message
+    assert not closed_loop.tracker.active
+    # Held where it was when the motion was aborted, far from the goal; at rest by the end of the hold.
+    assert np.degrees(abs(trace.final_q_true[0] - goal[0])) > 15.0
+    assert np.degrees(np.ptp(trace.settle_q_true[-100:], axis=0)).max() < 0.001
 
 
 def test_success_needs_the_goal_held_for_the_settle_time(dynamics):
-    tr = tracker(dynamics)
+    tr = Tracker.from_config(MODEL, dynamics)
     q = MODEL.home.copy()
     times = np.array([0.0, 0.01])
     tr.start(4, False, times, np.vstack([q, q]), np.zeros((2, 8)), np.zeros((2, 8)))
@@ -156,9 +116,10 @@ def test_success_needs_the_goal_held_for_the_settle_time(dynamics):
 
 
 def test_stop_ends_the_motion(dynamics):
-    tr = tracker(dynamics)
+    tr = Tracker.from_config(MODEL, dynamics)
     plan = plan_joint_move(MODEL, MODEL.home, MODEL.home + 0.1, 1.0)
-    tr.start(5, False, plan.times, plan.positions, plan.velocities, plan.accelerations)
+    preempted, accepted = tr.start(5, False, plan.times, plan.positions, plan.velocities, plan.accelerations)
+    assert preempted is None and accepted.state == ACCEPTED and tr.active
     assert tr.stop(6) is None  # another motion: ignored
     assert tr.stop(5).state == STOPPED and not tr.active
 
@@ -167,3 +128,28 @@ def test_goal_tolerances_come_from_the_config():
     tol = Tolerances.from_config(CONTROLLER, MODEL.joint_names)
     assert tol.goal[0] == pytest.approx(math.radians(0.002))
     assert tol.position == pytest.approx(0.02e-3)
+
+
+def test_tracker_from_config_reads_the_controller_section(dynamics):
+    tr = Tracker.from_config(MODEL, dynamics)
+    assert tr.mode == CONTROLLER["mode"]
+    assert tr.period == pytest.approx(1.0 / CONTROLLER["rate_hz"])
+    np.testing.assert_allclose(tr.offsets, tr.period * np.arange(CONTROLLER["horizon_samples"]))
+    assert tr.status_period == CONTROLLER["status_period_s"]
+    assert tr.correction.gain == CONTROLLER["cartesian_gain_1_s"]
+    assert tr.correction.position_gain == CONTROLLER["cartesian_position_gain"]
+    expected = Tolerances.from_config(CONTROLLER, MODEL.joint_names)
+    for field in dataclasses.fields(Tolerances):
+        np.testing.assert_array_equal(getattr(tr.tolerances, field.name), getattr(expected, field.name))
+
+
+def test_tracker_from_config_takes_the_node_parameters_and_another_config(dynamics):
+    tr = Tracker.from_config(MODEL, dynamics, mode="pid_only", rate_hz=100.0, horizon_samples=4, cartesian_gain=0.0,
+                             cartesian_position_gain=0.0, status_period=0.5, tolerances=TIGHT_PATH)
+    assert tr.mode == "pid_only" and tr.period == pytest.approx(0.01) and tr.offsets.size == 4
+    assert tr.correction is None and tr.status_period == 0.5 and tr.tolerances is TIGHT_PATH
+    config = copy.deepcopy(MODEL.config)
+    config["controller"]["rate_hz"] = 500.0
+    config["controller"]["settle_time_s"] = 0.25
+    other = Tracker.from_config(MODEL, dynamics, config)
+    assert other.period == pytest.approx(0.002) and other.tolerances.settle_time == 0.25

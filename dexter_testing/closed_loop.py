@@ -6,9 +6,9 @@ command goes to the driver core, which applies it from the next step on. This
 is what ``dexter_driver`` (``_loop`` / ``_lockstep`` / ``_on_command``) and
 ``dexter_controller`` (``_on_state``) do over ROS in ``mode:=fast``.
 
-Used by ``bench/bench_control.py``; it can also be imported on its own::
+Used by ``bench/bench_control.py`` and ``test/test_control.py``::
 
-    from closed_loop import make_setup, plan_joint, run_move
+    from dexter_testing.closed_loop import make_setup, plan_joint, run_move
     setup = make_setup("pd_gravity")
     plan = plan_joint(setup, np.radians([90, 30, -40, 60, 10, 45, -30, 20]), 1.0)
     trace = run_move(setup, plan)
@@ -16,21 +16,15 @@ Used by ``bench/bench_control.py``; it can also be imported on its own::
 No ROS import anywhere in this module.
 """
 
-import sys
 from dataclasses import dataclass, field
-from pathlib import Path
 
 import numpy as np
 
-ROOT = Path(__file__).resolve().parents[1]
-if str(ROOT) not in sys.path:
-    sys.path.insert(0, str(ROOT))
-
-from dexter_control.dynamics import DynamicsModel  # noqa: E402
-from dexter_control.tracking import ABORTED, SUCCEEDED, Tolerances, Tracker  # noqa: E402
-from dexter_driver.core import DriverCore  # noqa: E402
-from dexter_model import RobotModel  # noqa: E402
-from dexter_planner.planning import PlannerSettings, plan_cartesian_move, plan_joint_move  # noqa: E402
+from dexter_control.dynamics import DynamicsModel
+from dexter_control.tracking import ABORTED, SUCCEEDED, Tracker
+from dexter_driver.core import DriverCore
+from dexter_model import RobotModel
+from dexter_planner.planning import PlannerSettings, plan_cartesian_move, plan_joint_move
 
 STATE_NAMES = {0: "ACCEPTED", 1: "EXECUTING", 2: "SUCCEEDED", 3: "ABORTED", 4: "PREEMPTED", 5: "STOPPED"}
 
@@ -55,33 +49,30 @@ class Setup:
         self.dynamics.close()
 
 
-def make_setup(mode="pd_gravity", payload=False, controller_knows_payload=None, model=None):
+def make_setup(mode=None, payload=False, controller_knows_payload=None, model=None, **tracker_overrides):
     """Driver core + tracker configured like the nodes' defaults.
 
     Parameters
     ----------
-    mode : str
-        Controller mode (pd_gravity, computed_torque, pid_only).
+    mode : str, optional
+        Controller mode (pd_gravity, computed_torque, pid_only); default: the configured one.
     payload : bool
         The simulated arm carries the configured payload.
     controller_knows_payload : bool, optional
         The controller's dynamics model includes the payload (default: same as ``payload``).
     model : RobotModel, optional
+    **tracker_overrides
+        Keywords of :meth:`dexter_control.tracking.Tracker.from_config` (e.g. ``tolerances``).
     """
     model = model or RobotModel.from_yaml("dexter")
     knows = payload if controller_knows_payload is None else bool(controller_knows_payload)
     driver = model.config["driver"]
-    c = model.config["controller"]
     core = DriverCore(model, control_rate_hz=float(driver["control_rate_hz"]),
                       command_timeout=float(driver["command_timeout_s"]), payload=payload)
     dynamics = DynamicsModel(model, payload=knows)
-    tolerances = Tolerances.from_config(c, model.joint_names)
-    rate = float(c["rate_hz"])
-    tracker = Tracker(model, dynamics, mode, 1.0 / rate, int(c["horizon_samples"]), tolerances,
-                      float(c["cartesian_gain_1_s"]), float(c["status_period_s"]),
-                      float(c["cartesian_position_gain"]))
-    decimation = max(1, int(round(core.rate / rate)))
-    return Setup(model, core, tracker, dynamics, mode, payload, knows, decimation,
+    tracker = Tracker.from_config(model, dynamics, mode=mode, **tracker_overrides)
+    decimation = max(1, int(round(core.rate * tracker.period)))
+    return Setup(model, core, tracker, dynamics, tracker.mode, payload, knows, decimation,
                  PlannerSettings.from_config(model.config))
 
 
