@@ -1,34 +1,6 @@
-"""Test session set-up: DDS stays on loopback and every session gets its own domain."""
+"""Test session set-up: the Dexter plugin (private loopback domain, rclpy fixtures).
 
-import os
-import random
-import sys
-from pathlib import Path
+Imported rather than listed in ``pytest_plugins``, which pytest refuses in a conftest below the rootdir.
+"""
 
-# Set before anything imports rclpy, so that every process started by the
-# tests inherits them.
-os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-sys.path.insert(0, str(Path(__file__).parent))  # ros_harness
-os.environ["ROS_DOMAIN_ID"] = str(random.SystemRandom().randint(1, 100))
-
-import pytest  # noqa: E402
-
-
-@pytest.fixture(scope="session")
-def ros():
-    """rclpy initialised once for the whole session; shut down at the end."""
-    import rclpy
-
-    rclpy.init()
-    yield rclpy
-    rclpy.try_shutdown()
-
-
-@pytest.fixture
-def client(ros):
-    """A fresh client node per test."""
-    from ros_harness import RosClient
-
-    c = RosClient()
-    yield c
-    c.close()
+from dexter_testing.pytest_plugin import client, ros  # noqa: F401

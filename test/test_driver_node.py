@@ -9,7 +9,9 @@ from std_srvs.srv import Trigger
 from dexter_interfaces.msg import JointCommand
 from dexter_interfaces.srv import MoveArmC, MoveArmQ, ReadArmC, ReadArmQ
 from dexter_model import RobotModel
-from ros_harness import NodeProcess, stamp_s, wait_until
+from dexter_testing.client import stamp_s, wait_until
+from dexter_testing.processes import NodeProcess
+from dexter_testing.suite import servo_command, servo_to
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
@@ -31,13 +33,16 @@ def states(driver, client):
     return received
 
 
-def latest_stamp(states):
-    return stamp_s(states[-1])
+@pytest.fixture(autouse=True)
+def at_home(request):
+    """Every test of the module's driver starts with the arm held at home, whatever the one before left."""
+    if "driver" in request.fixturenames:
+        servo_to(request.getfixturevalue("client"), request.getfixturevalue("states"), MODEL.home)
 
 
 def wait_sim_time(states, seconds, timeout=60):
-    start = latest_stamp(states)
-    wait_until(lambda: latest_stamp(states) >= start + seconds, timeout, what=f"{seconds} s of sim time")
+    start = stamp_s(states[-1])
+    wait_until(lambda: stamp_s(states[-1]) >= start + seconds, timeout, what=f"{seconds} s of sim time")
 
 
 def test_read_arm_q_returns_home(states, client):
@@ -58,7 +63,9 @@ def test_holds_home_under_gravity_for_five_seconds(states):
     first = len(states)
     wait_sim_time(states, 5.1)
     window = np.array([m.position for m in states[first:]])
-    assert stamp_s(states[-1]) - stamp_s(states[first]) >= 5.0
+    stamps = np.array([stamp_s(m) for m in states[first:]])
+    # Watched throughout the five seconds (no gap in what arrived), and at home all along.
+    assert stamps[-1] - stamps[0] >= 5.0 and np.diff(stamps).max() <= 0.1
     assert np.abs(np.degrees(window) - HOME_DEG).max() < 0.05
 
 
@@ -71,23 +78,13 @@ def test_joint_states_arrive_at_250_hz_of_sim_time(states):
     assert len(last.position) == len(last.velocity) == len(last.effort) == 8
 
 
-def command(client, states, position, mode=JointCommand.MODE_HOLD, times=(0.0,), velocity=None):
-    msg = JointCommand(mode=mode, motion_id=0)
-    msg.stamp = states[-1].header.stamp
-    msg.sample_times = list(times)
-    msg.position = np.asarray(position, dtype=float).ravel().tolist()
-    msg.velocity = (np.zeros(len(msg.position)) if velocity is None else np.asarray(velocity).ravel()).tolist()
-    msg.effort = [0.0] * len(msg.position)
-    client.publisher(JointCommand, "/dexter/joint_command").publish(msg)
-
-
 def test_step_on_joint_command_is_tracked_to_the_pid_spec(states, client):
     joint = 3
     start = np.array(states[-1].position)
     target = start.copy()
     target[joint] += np.radians(5.0)
     first = len(states)
-    command(client, states, target)
+    servo_command(client, states, target)
     wait_sim_time(states, 1.5)
     trace = [(stamp_s(m), m.position[joint]) for m in states[first:]]
     moved = [k for k, (_, q) in enumerate(trace) if abs(q - start[joint]) > 1e-4]
@@ -98,8 +95,6 @@ def test_step_on_joint_command_is_tracked_to_the_pid_spec(states, client):
     assert outside.max() <= 0.5
     assert y.max() <= 1.05
     assert abs(y[-1] - 1.0) * 5.0 < 0.01
-    command(client, states, start)
-    wait_sim_time(states, 1.0)
 
 
 def test_stale_command_stream_makes_the_arm_hold(states, client):
@@ -109,14 +104,12 @@ def test_stale_command_stream_makes_the_arm_hold(states, client):
     ramp[:, 0] += 0.4 * times
     velocity = np.zeros_like(ramp)
     velocity[:, 0] = 0.4
-    command(client, states, ramp, mode=JointCommand.MODE_TRACK, times=times, velocity=velocity)
+    servo_command(client, states, ramp, mode=JointCommand.MODE_TRACK, times=times, velocity=velocity)
     wait_sim_time(states, 0.5)
     held = states[-1].position[0]
     wait_sim_time(states, 1.0)
     assert abs(np.degrees(states[-1].position[0] - held)) < 0.05
     assert held < start[0] + 0.4 * 0.2  # it stopped soon after the last sample, not 0.5 s later
-    command(client, states, start)
-    wait_sim_time(states, 1.0)
 
 
 @pytest.mark.parametrize("bad", ["limit", "nan"])
@@ -125,7 +118,7 @@ def test_out_of_limit_and_non_finite_references_are_refused(states, client, bad)
     start = np.array(states[-1].position)
     target = start.copy()
     target[1] = np.radians(130.0) if bad == "limit" else float("nan")
-    command(client, states, target, mode=JointCommand.MODE_TRACK)
+    servo_command(client, states, target, mode=JointCommand.MODE_TRACK)
     wait_sim_time(states, 0.5)
     assert np.abs(np.degrees(np.array(states[-1].position) - start)).max() < 0.05
     wait_until(lambda: any(v.key == "refused_commands" and int(v.value) > 0

@@ -9,10 +9,11 @@ import pytest
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus
 from sensor_msgs.msg import JointState
 
-from dexter_interfaces.msg import JointCommand
 from dexter_interfaces.srv import ReadArmC, ReadArmQ
 from dexter_model import RobotModel
-from ros_harness import NodeProcess, stamp_s, wait_until
+from dexter_testing.client import diagnostic_values, stamp_s, wait_until
+from dexter_testing.processes import NodeProcess
+from dexter_testing.suite import servo_command, servo_to
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
@@ -21,11 +22,9 @@ HOME_DEG = MODEL.to_user(MODEL.home)
 def diagnostics_value(diagnostics, key, node="/dexter/dexter_driver"):
     """The latest value of ``key`` in the servo-loop diagnostics of the driver ``node``."""
     for array in reversed(diagnostics):
-        for status in array.status:
-            if status.name.startswith(f"{node}:"):
-                for kv in status.values:
-                    if kv.key == key:
-                        return kv.value
+        values = diagnostic_values(array, f"{node}:")
+        if values is not None and key in values:
+            return values[key]
     return None
 
 
@@ -53,9 +52,19 @@ def driver(ros):
     assert node.stop() == 0, node.output()
 
 
+@pytest.fixture(autouse=True)
+def at_home(request):
+    """Every test of the module's driver starts with the arm held at home, whatever the one before left."""
+    if "driver" in request.fixturenames:
+        client = request.getfixturevalue("client")
+        states = client.collect(JointState, "/dexter/joint_states")
+        client.call_until_answered(ReadArmQ, "/dexter/read_arm_q")  # the module's driver may have just started
+        servo_to(client, states, MODEL.home)
+
+
 def test_reads_come_from_a_helper_process_in_the_driver_namespace(driver, client):
     diagnostics = client.collect(DiagnosticArray, "/diagnostics")
-    response = client.call_until_answered(ReadArmQ, "/dexter/read_arm_q")  # the first call to this driver
+    response = client.call_until_answered(ReadArmQ, "/dexter/read_arm_q")
     assert response.success
     np.testing.assert_allclose(response.q, HOME_DEG, atol=0.01)
     pid = read_server_pid(client, diagnostics)
@@ -68,18 +77,13 @@ def test_read_arm_q_follows_the_arm(driver, client):
     wait_until(lambda: len(states) > 5, 30, what="joint_states")
     target = np.array(states[-1].position)
     target[3] += np.radians(3.0)
-    command = JointCommand(mode=JointCommand.MODE_HOLD, motion_id=0, stamp=states[-1].header.stamp,
-                           sample_times=[0.0], position=target.tolist(), velocity=[0.0] * 8, effort=[0.0] * 8)
-    client.publisher(JointCommand, "/dexter/joint_command").publish(command)
+    servo_command(client, states, target)
     start = stamp_s(states[-1])
     wait_until(lambda: stamp_s(states[-1]) > start + 1.5, 60, what="1.5 s of sim time")
     q = MODEL.from_user(client.call(ReadArmQ, "/dexter/read_arm_q").q)
     np.testing.assert_allclose(q, target, atol=np.radians(0.01))
     c = client.call(ReadArmC, "/dexter/read_arm_c")
     np.testing.assert_allclose(c.p, MODEL.pose(target), atol=0.05)
-    back = JointCommand(mode=JointCommand.MODE_HOLD, motion_id=0, stamp=states[-1].header.stamp,
-                        sample_times=[0.0], position=MODEL.home.tolist(), velocity=[0.0] * 8, effort=[0.0] * 8)
-    client.publisher(JointCommand, "/dexter/joint_command").publish(back)
 
 
 def test_a_killed_read_server_is_restarted(driver, client):

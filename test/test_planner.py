@@ -109,7 +109,8 @@ def test_velocity_outside_range_is_refused(ik):
 
 def test_node_answers_a_request_with_a_valid_trajectory(ros, client):
     from dexter_interfaces.msg import MotionRequest, MotionStatus, PlannedTrajectory
-    from ros_harness import NodeProcess, wait_until
+    from dexter_testing.client import wait_until
+    from dexter_testing.processes import NodeProcess
 
     planner = NodeProcess("dexter_planner")
     try:

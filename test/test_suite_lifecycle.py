@@ -3,25 +3,33 @@
 import time
 
 import numpy as np
+from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import JointState
 
 from dexter_interfaces.msg import MotionStatus
-from ros_harness import NodeProcess, stamp_s, wait_until
-from suite import Suite
-from test_suite_moves import HOME_DEG, move_q, read_q, wait_ready
+from dexter_interfaces.srv import ReadArmQ
+from dexter_model import RobotModel
+from dexter_testing.client import RosClient, diagnostic_values, stamp_s, wait_until
+from dexter_testing.processes import NodeProcess
+from dexter_testing.suite import Suite, move_arm_q
+
+MODEL = RobotModel.from_yaml("dexter")
+HOME_DEG = MODEL.to_user(MODEL.home)
+
+
+def read_q(client):
+    return np.array(client.call(ReadArmQ, "/dexter/read_arm_q").q)
 
 
 def run_fresh_move():
     """A fresh suite (simulation paused while idle), one move, its joint states; then everything stops."""
-    from ros_harness import RosClient
-
     suite = Suite(driver_params={"fast_idle_rtf": 0.0})
     client = RosClient("determinism_client")
     try:
         states = client.collect(JointState, "/dexter/joint_states")
         statuses = client.collect(MotionStatus, "/dexter/motion_status")
-        wait_ready(client)
-        response = move_q(client, HOME_DEG + [10.0, -5.0, 8.0, 0.0, 6.0, 0.0, -7.0, 4.0])
+        suite.wait_ready(client)
+        response = move_arm_q(client, HOME_DEG + [10.0, -5.0, 8.0, 0.0, 6.0, 0.0, -7.0, 4.0])
         assert response.success, response.message
         wait_until(lambda: any(s.state == MotionStatus.SUCCEEDED for s in statuses), 30, what="status")
         end = [stamp_s(s) for s in statuses if s.state == MotionStatus.SUCCEEDED][0]
@@ -42,11 +50,11 @@ def test_the_same_move_from_a_fresh_start_gives_bit_identical_joint_states(ros):
 def test_missing_controller_is_named_and_nothing_moves(ros, client):
     suite = Suite(controller=False, driver_params={"fast_idle_rtf": 2.0})
     try:
-        wait_ready(client, controller=False)
+        suite.wait_ready(client)
         before = read_q(client)
         deadline = time.monotonic() + 10.0
         while True:  # until the driver has discovered the planner (wall-clock discovery)
-            response = move_q(client, HOME_DEG + [10.0, 0, 0, 0, 0, 0, 0, 0], discovery_timeout=0.0)
+            response = move_arm_q(client, HOME_DEG + [10.0, 0, 0, 0, 0, 0, 0, 0], discovery_timeout=0.0)
             if "planner not running" not in response.message or time.monotonic() > deadline:
                 break
             time.sleep(0.2)
@@ -59,14 +67,15 @@ def test_missing_controller_is_named_and_nothing_moves(ros, client):
 def test_a_killed_controller_makes_the_arm_hold_and_a_restarted_one_resumes(ros, client):
     suite = Suite(driver_params={"fast_idle_rtf": 2.0})
     try:
-        wait_ready(client)
+        suite.wait_ready(client)
         statuses = client.collect(MotionStatus, "/dexter/motion_status")
-        assert move_q(client, HOME_DEG + [50.0, 0, 0, 0, 0, 0, 0, 0], velocity=0.5, wait=False).success
+        diagnostics = client.collect(DiagnosticArray, "/diagnostics")
+        goal_j0 = HOME_DEG[0] + 50.0
+        assert move_arm_q(client, HOME_DEG + [50.0, 0, 0, 0, 0, 0, 0, 0], velocity=0.5, wait=False).success
         wait_until(lambda: any(s.state == MotionStatus.EXECUTING and s.progress > 0.1 for s in statuses), 60,
                    what="progress")
         states = client.collect(JointState, "/dexter/joint_states")
         suite.nodes["controller"].kill()
-        killed_at = time.monotonic()
         # Lockstep waits lockstep_timeout (0.5 s) per state for the dead controller, then the
         # watchdog holds once command_timeout (20 ms) of sim time has passed the last reference.
         wait_until(lambda: states, 30, what="states")
@@ -76,7 +85,12 @@ def test_a_killed_controller_makes_the_arm_hold_and_a_restarted_one_resumes(ros,
         late = np.array([m.position for m in states if stamp_s(m) > killed + 1.0])
         assert len(late) > 100, f"{len(late)} states in the last second"
         assert np.degrees(np.ptp(late, axis=0)).max() < 0.01, np.degrees(np.ptp(late, axis=0))
-        assert time.monotonic() > killed_at
+        # The hold is the watchdog's (not the end of the motion): it tripped, and J0 stopped short of its goal.
+        wait_until(lambda: any(int((diagnostic_values(d) or {}).get("watchdog_trips", 0)) >= 1 for d in diagnostics),
+                   30, what="a watchdog trip in /diagnostics")
+        assert np.degrees(late[-1][0]) < goal_j0 - 5.0, np.degrees(late[-1][0])
+        assert not any(s.state == MotionStatus.SUCCEEDED for s in statuses)
+
         def controller_endpoints():
             return {bytes(info.endpoint_gid) for info in
                     client.node.get_subscriptions_info_by_topic("/dexter/planned_trajectory")}
@@ -87,7 +101,7 @@ def test_a_killed_controller_makes_the_arm_hold_and_a_restarted_one_resumes(ros,
         # A new DDS participant can take a few seconds of wall time to match every endpoint of the
         # running nodes (discovery), longer than the 2 s answer budget of one request: ask again.
         for _ in range(10):
-            response = move_q(client, HOME_DEG)
+            response = move_arm_q(client, HOME_DEG)
             if "no answer" not in response.message:
                 break
         assert response.success, response.message

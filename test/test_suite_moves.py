@@ -1,6 +1,6 @@
 """End-to-end moves: driver service -> planner -> controller -> driver, all from their entry points."""
 
-import time
+import re
 
 import numpy as np
 import pytest
@@ -9,21 +9,14 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from dexter_interfaces.msg import MotionStatus
-from dexter_interfaces.srv import MoveArmC, MoveArmC7, MoveArmQ, ReadArmC, ReadArmQ
+from dexter_interfaces.srv import MoveArmC, MoveArmC7, ReadArmC, ReadArmQ
 from dexter_model import RobotModel
 from dexter_model.pose import pose_to_transform, rotation_error
-from ros_harness import stamp_s, wait_until
-from suite import Suite
+from dexter_testing.client import stamp_s, wait_until
+from dexter_testing.suite import Suite, home_arm, move_arm_q
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
-
-
-def wait_ready(client, controller=True):
-    client.call(ReadArmQ, "/dexter/read_arm_q")
-    wait_until(lambda: client.node.count_subscribers("/dexter/motion_request") > 0, 30, what="planner")
-    if controller:
-        wait_until(lambda: client.node.count_subscribers("/dexter/planned_trajectory") > 0, 30, what="controller")
 
 
 @pytest.fixture(scope="module")
@@ -36,8 +29,14 @@ def suite(ros):
 
 @pytest.fixture
 def ready(suite, client):
-    wait_ready(client)
+    suite.wait_ready(client)
     return client
+
+
+@pytest.fixture(autouse=True)
+def at_home(ready):
+    """Every test starts from home, whatever the one before it left behind."""
+    home_arm(ready, HOME_DEG)
 
 
 def read_q(client):
@@ -55,30 +54,13 @@ def pose_error(p_goal, p):
             np.degrees(np.linalg.norm(rotation_error(T_goal[:3, :3], T[:3, :3]))))
 
 
-def move_q(client, q, velocity=1.0, wait=True, discovery_timeout=10.0):
-    """move_arm_q; while the driver has not yet discovered the planner/controller, ask again."""
-    request = MoveArmQ.Request(q=list(map(float, q)), velocity=velocity, wait=wait)
-    deadline = time.monotonic() + discovery_timeout
-    while True:
-        response = client.call(MoveArmQ, "/dexter/move_arm_q", request, timeout=120)
-        if "not running" not in response.message or time.monotonic() > deadline:
-            return response
-        time.sleep(0.2)
-
-
-def go_home(client):
-    response = move_q(client, HOME_DEG)
-    assert response.success, response.message
-
-
 def test_move_arm_q_reaches_the_target(ready):
     target = HOME_DEG + [20.0, -10.0, -15.0, 12.0, -20.0, 15.0, -25.0, 30.0]
-    response = move_q(ready, target)
+    response = move_arm_q(ready, target)
     assert response.success, response.message
     assert "goal reached" in response.message
     np.testing.assert_allclose(read_q(ready), target, atol=0.01)
     np.testing.assert_allclose(response.q, target, atol=0.01)
-    go_home(ready)
 
 
 def test_move_arm_c_reaches_the_pose_on_a_straight_line(ready):
@@ -99,7 +81,6 @@ def test_move_arm_c_reaches_the_pose_on_a_straight_line(ready):
     offsets = points - a
     deviation = np.linalg.norm(offsets - np.outer(offsets @ u, u), axis=1)
     assert len(points) > 50 and 1000.0 * deviation.max() <= 0.5
-    go_home(ready)
 
 
 def test_move_arm_c7_ends_with_j0_at_j0(ready):
@@ -114,7 +95,6 @@ def test_move_arm_c7_ends_with_j0_at_j0(ready):
     position_error, orientation_error = pose_error(goal, p)
     assert position_error <= 0.05 and orientation_error <= 0.01
     assert elbow == pytest.approx(elbow0, abs=0.1)
-    go_home(ready)
 
 
 def test_move_arm_c7_keeps_j0_still_when_j0_is_current(ready):
@@ -132,38 +112,38 @@ def test_move_arm_c7_keeps_j0_still_when_j0_is_current(ready):
     # measured J0 only deflects by the dynamic coupling of the other joints, and returns.
     assert np.abs(j0_trace - q0[0]).max() <= 0.05
     assert read_q(ready)[0] == pytest.approx(q0[0], abs=0.002)
-    go_home(ready)
 
 
 def test_wait_false_returns_at_once_and_status_reports_progress(ready):
     statuses = ready.collect(MotionStatus, "/dexter/motion_status")
-    started = time.monotonic()
-    response = move_q(ready, HOME_DEG + [15.0, 0, 0, 0, 0, 0, 0, 0], wait=False)
+    target = HOME_DEG + [15.0, 0, 0, 0, 0, 0, 0, 0]
+    response = move_arm_q(ready, target, wait=False)
+    statuses_at_answer = list(statuses)
     assert response.success and "accepted" in response.message
-    accepted_after = time.monotonic() - started
-    wait_until(lambda: any(s.state == MotionStatus.SUCCEEDED for s in statuses), 60, what="completion")
-    mine = [s for s in statuses if s.motion_id == statuses[-1].motion_id]
+    motion_id = int(re.match(r"motion (\d+) accepted", response.message).group(1))
+    # It answered before the motion was over: no terminal status had arrived, the arm had hardly moved.
+    assert not [s for s in statuses_at_answer if s.motion_id == motion_id and s.state >= MotionStatus.SUCCEEDED]
+    assert abs(response.q[0] - HOME_DEG[0]) < 0.5 * 15.0, response.q
+    wait_until(lambda: any(s.motion_id == motion_id and s.state == MotionStatus.SUCCEEDED for s in statuses), 60,
+               what="completion")
+    mine = [s for s in statuses if s.motion_id == motion_id]
     progress = [s.progress for s in mine if s.state == MotionStatus.EXECUTING]
     assert len(progress) >= 3 and progress == sorted(progress)
     assert mine[-1].state == MotionStatus.SUCCEEDED and mine[-1].progress == 1.0
-    # It answered before the motion was over (the motion takes > 0.5 s of sim time).
-    assert accepted_after < time.monotonic() - started
-    go_home(ready)
 
 
 def test_a_second_move_while_one_runs_is_refused_busy(ready):
-    first = move_q(ready, HOME_DEG + [40.0, 0, 0, 0, 0, 0, 0, 0], wait=False)
+    first = move_arm_q(ready, HOME_DEG + [40.0, 0, 0, 0, 0, 0, 0, 0], wait=False)
     assert first.success
-    second = move_q(ready, HOME_DEG + [-40.0, 0, 0, 0, 0, 0, 0, 0])
+    second = move_arm_q(ready, HOME_DEG + [-40.0, 0, 0, 0, 0, 0, 0, 0])
     assert not second.success and "busy" in second.message
     ready.call(Trigger, "/dexter/stop")
-    go_home(ready)
 
 
 def test_stop_mid_move_holds(ready):
     statuses = ready.collect(MotionStatus, "/dexter/motion_status")
     states = ready.collect(JointState, "/dexter/joint_states")
-    assert move_q(ready, HOME_DEG + [60.0, 0, 0, 0, 0, 0, 0, 0], velocity=0.5, wait=False).success
+    assert move_arm_q(ready, HOME_DEG + [60.0, 0, 0, 0, 0, 0, 0, 0], velocity=0.5, wait=False).success
     wait_until(lambda: any(s.state == MotionStatus.EXECUTING and s.progress > 0.2 for s in statuses), 60,
                what="progress")
     response = ready.call(Trigger, "/dexter/stop")
@@ -174,7 +154,6 @@ def test_stop_mid_move_holds(ready):
     late = np.array([m.position[0] for m in states if stamp_s(m) > stopped_at + 1.0])
     assert np.degrees(np.ptp(late)) < 0.01  # at rest and holding
     assert np.degrees(late[-1]) < HOME_DEG[0] + 60.0 - 1.0  # stopped short of the goal
-    go_home(ready)
 
 
 def test_unreachable_and_out_of_limit_targets_are_refused_without_motion(ready):
@@ -182,7 +161,7 @@ def test_unreachable_and_out_of_limit_targets_are_refused_without_motion(ready):
     response = ready.call(MoveArmC, "/dexter/move_arm_c",
                           MoveArmC.Request(p=[2000.0, 0.0, 0.0, 0.0, 90.0, 0.0], elbow=0.0, velocity=0.5))
     assert not response.success and "unreachable" in response.message
-    response = move_q(ready, HOME_DEG + [0, 0, 0, 0, 0, 0, 0, 130.0])
+    response = move_arm_q(ready, HOME_DEG + [0, 0, 0, 0, 0, 0, 0, 130.0])
     assert not response.success and "outside" in response.message and "120.0" in response.message
     response = ready.call(MoveArmC7, "/dexter/move_arm_c7",
                           MoveArmC7.Request(p=list(MODEL.pose(MODEL.home)), elbow=90.0, j0=200.0, velocity=0.5))
