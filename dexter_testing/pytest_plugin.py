@@ -1,7 +1,11 @@
-"""pytest plugin of the Dexter tests: a private loopback DDS domain and the rclpy fixtures.
+"""pytest plugin of the Dexter tests: a private loopback DDS domain, rclpy fixtures, joint_states invariants.
 
-Loading the plugin (imported by ``test/conftest.py``, or ``-p dexter_testing.pytest_plugin``)
-sets the environment before any test module imports rclpy.
+Loading the plugin (``pytest_plugins`` in ``test/conftest.py``, or ``-p dexter_testing.pytest_plugin``)
+sets the environment before any test module imports rclpy. An integration test is one that uses the
+``ros`` fixture: from the moment rclpy starts, a :class:`~dexter_testing.invariants.JointStateMonitor`
+checks every ``joint_states`` message of the session, and a test fails when a message that arrived
+during its set-up or its run left the robot's limits (a message during its tear-down makes the
+tear-down fail).
 """
 
 from .environment import TEST_DOMAINS, isolate
@@ -11,15 +15,35 @@ DOMAIN_ID = isolate(TEST_DOMAINS)
 
 import pytest  # noqa: E402
 
+#: The robot whose limits every joint_states message is checked against.
+ROBOT_CONFIG = "dexter"
+_MONITOR = pytest.StashKey()
+_CHECKED = pytest.StashKey()
+
 
 @pytest.fixture(scope="session")
-def ros():
-    """rclpy initialised once for the whole session; shut down at the end."""
+def ros(request):
+    """rclpy initialised once for the session, with the joint_states monitor; shut down at the end."""
     import rclpy
 
+    from dexter_model import RobotModel
+
+    from .invariants import JointStateMonitor
+
     rclpy.init()
+    monitor = JointStateMonitor(RobotModel.from_yaml(ROBOT_CONFIG))
+    request.config.stash[_MONITOR] = monitor
     yield rclpy
+    del request.config.stash[_MONITOR]
+    monitor.close()
+    request.config.stash[_CHECKED] = dict(monitor.received)
     rclpy.try_shutdown()
+
+
+@pytest.fixture(scope="session")
+def joint_state_monitor(ros, request):
+    """The session's :class:`~dexter_testing.invariants.JointStateMonitor`."""
+    return request.config.stash[_MONITOR]
 
 
 @pytest.fixture
@@ -30,3 +54,45 @@ def client(ros):
     c = RosClient()
     yield c
     c.close()
+
+
+def _violations(item):
+    """The report of the joint_states violations received since the last check, or ""."""
+    monitor = item.config.stash.get(_MONITOR, None)
+    if monitor is None or "ros" not in item.fixturenames:
+        return ""
+    violations, more = monitor.take_new()
+    return monitor.report(violations, more) if violations else ""
+
+
+def _checked(item):
+    """Wrap one test phase: a violation fails it, or is added to the failure it already has."""
+    try:
+        result = yield
+    except BaseException as error:
+        report = _violations(item)
+        if report:
+            error.add_note(report)
+        raise
+    report = _violations(item)
+    if report:
+        pytest.fail(report, pytrace=False)
+    return result
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_call(item):
+    return (yield from _checked(item))
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_teardown(item, nextitem):
+    return (yield from _checked(item))
+
+
+def pytest_terminal_summary(terminalreporter, exitstatus, config):
+    """How many joint_states messages the invariants were checked on, per topic."""
+    checked = config.stash.get(_CHECKED, None)
+    if checked is not None:
+        counts = ", ".join(f"{count} on {topic}" for topic, count in sorted(checked.items())) or "none"
+        terminalreporter.write_line(f"joint_states invariants checked on {counts}")
