@@ -1,6 +1,21 @@
-"""Printing helpers shared by the benchmarks."""
+"""Figures and printing helpers shared by the benchmarks."""
+
+import os
+import platform
 
 import numpy as np
+
+
+def pct(values, q):
+    """The ``q``-th percentile of ``values`` (NaN when there are none)."""
+    values = np.asarray(values, dtype=float)
+    return float(np.percentile(values, q)) if values.size else float("nan")
+
+
+def machine_line():
+    """Host, processor, CPUs, Python and load: the first line of a benchmark's report."""
+    return (f"{platform.node()} | {platform.processor() or platform.machine()} | {os.cpu_count()} CPUs | "
+            f"Python {platform.python_version()} | load {os.getloadavg()[0]:.2f}")
 
 
 def table(headers, rows, aligns=None):

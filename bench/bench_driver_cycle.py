@@ -36,17 +36,18 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import _ros  # noqa: E402  (sets sys.path to the repository root)
 
 import numpy as np  # noqa: E402
-from _report import table  # noqa: E402
+from _report import machine_line, pct, table  # noqa: E402
+
+from dexter_testing.environment import BENCH_DOMAINS, isolate, other_nodes  # noqa: E402
 
 TARGET_US = 50.0
 
 
 def stats_us(ns):
     a = np.asarray(ns, dtype=float) / 1e3
-    return float(np.median(a)), _ros.pct(a, 99), float(a.mean())
+    return float(np.median(a)), pct(a, 99), float(a.mean())
 
 
 def time_calls(fn, count):
@@ -108,7 +109,7 @@ def bench_node(rate, windows, publish_calls, mode="fast"):
         spinner = threading.Thread(target=executor.spin, name="bench-node-executor", daemon=True)
         spinner.start()
         # The driver's own helper nodes (servo, read server) are not foreign. Also the warm-up of the loop.
-        others = [name for name in _ros.foreign_nodes(node, settle=1.0) if not name.startswith("/dexter/dexter_driver")]
+        others = [name for name in other_nodes(node, settle_s=1.0) if not name.startswith("/dexter/dexter_driver")]
         samples = []
         for _ in range(windows + 1):
             samples.append((time.perf_counter(), node.core.steps, node.loop_cpu_s, time.process_time()))
@@ -152,19 +153,19 @@ def main():
     parser.add_argument("--quick", action="store_true", help="shorter run (5,000 steps, 3 windows)")
     parser.add_argument("--steps", type=int, default=None, help="timed core.step() calls per rate (20000)")
     parser.add_argument("--windows", type=int, default=None, help="1-s windows of the node run per rate (8)")
-    parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (60-70; default random)")
+    parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (60-80; default: a free one)")
     args = parser.parse_args()
     steps = args.steps or (5000 if args.quick else 20000)
     windows = args.windows or (3 if args.quick else 8)
     publish_calls = 2000 if args.quick else 5000
-    domain = _ros.setup_environment(args.domain)
+    domain = isolate(BENCH_DOMAINS, domain=args.domain, probe=True)
     sys.setswitchinterval(0.0001)  # as dexter_driver's main(): the loop shares the GIL with the executor
 
     from dexter_model import RobotModel
 
     model = RobotModel.from_yaml("dexter")
     print("bench_driver_cycle: CPU per driver control cycle")
-    print(_ros.machine_line())
+    print(machine_line())
     print(f"ROS_DOMAIN_ID {domain}, discovery LOCALHOST; {steps} core steps, {windows} x 1 s node windows per rate\n")
 
     rates = (1000.0, 3000.0)

@@ -33,10 +33,13 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import _ros  # noqa: E402
 
 import numpy as np  # noqa: E402
-from _report import table  # noqa: E402
+from _report import machine_line, table  # noqa: E402
+
+from dexter_testing.client import RosClient, diagnostic_values, wait_until  # noqa: E402
+from dexter_testing.environment import BENCH_DOMAINS, isolate, other_nodes  # noqa: E402
+from dexter_testing.processes import NodeProcess  # noqa: E402
 
 TARGET_RTF = 10.0
 STATE_RATE_HZ = 250.0
@@ -74,7 +77,7 @@ def run(client, label, topic, windows, warmup):
     diag_lock = threading.Lock()
 
     def on_diag(msg):
-        values = _ros.diagnostic_values(msg)
+        values = diagnostic_values(msg)
         if values is not None:
             with diag_lock:
                 diagnostics.append((time.perf_counter(), values))
@@ -90,14 +93,14 @@ def run(client, label, topic, windows, warmup):
         probe = StampProbe(lambda m: m.header.stamp)
         subs.append(node.create_subscription(JointState, topic, probe, 1))
 
-    driver = _ros.Child.node("dexter_driver", {"mode": "fast", "fast_idle_rtf": -1.0})
+    driver = NodeProcess("dexter_driver", {"mode": "fast", "fast_idle_rtf": -1.0})
     result = {"label": label}
     try:
-        _ros.wait_until(lambda: bool(diagnostics) or not driver.alive(), 60, what="first /diagnostics")
+        wait_until(lambda: bool(diagnostics) or not driver.alive(), 60, what="first /diagnostics")
         if not driver.alive():
             raise RuntimeError(f"driver exited:\n{driver.output()}")
         if probe is not None:
-            _ros.wait_until(lambda: probe.snapshot()[0] is not None, 30, what=f"first {topic}")
+            wait_until(lambda: probe.snapshot()[0] is not None, 30, what=f"first {topic}")
         time.sleep(warmup)
         t_start = time.perf_counter()
         ticks = []
@@ -135,19 +138,19 @@ def main():
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--quick", action="store_true", help="shorter run (4 windows per run)")
     parser.add_argument("--windows", type=int, default=None, help="1-s windows per run (8)")
-    parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (60-70; default random)")
+    parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (60-80; default: a free one)")
     args = parser.parse_args()
     windows = args.windows or (4 if args.quick else 8)
     warmup = 1.0 if args.quick else 2.0
-    domain = _ros.setup_environment(args.domain)
+    domain = isolate(BENCH_DOMAINS, domain=args.domain, probe=True)
 
     import rclpy
 
     rclpy.init()
-    client = _ros.Client("dexter_bench_rtf")
+    client = RosClient("dexter_bench_rtf")
     print("bench_driver_rtf: real-time factor of dexter_driver alone, fast mode, fast_idle_rtf -1 (unpaced), holding")
-    print(_ros.machine_line())
-    others = _ros.foreign_nodes(client.node)
+    print(machine_line())
+    others = other_nodes(client.node, settle_s=1.0)
     print(f"ROS_DOMAIN_ID {domain}, discovery LOCALHOST; {windows} x 1 s windows per run after {warmup:.0f} s warm-up"
           + (f"; WARNING other nodes in the domain: {others}" if others else ""))
     print()

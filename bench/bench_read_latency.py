@@ -30,10 +30,13 @@ import time
 from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
-import _ros  # noqa: E402
 
 import numpy as np  # noqa: E402
-from _report import table  # noqa: E402
+from _report import machine_line, pct, table  # noqa: E402
+
+from dexter_testing.client import RosClient  # noqa: E402
+from dexter_testing.environment import BENCH_DOMAINS, isolate, other_nodes  # noqa: E402
+from dexter_testing.processes import ChildProcess, NodeProcess  # noqa: E402
 
 TARGET_RATIO = 1.3
 TARGET_P99_MS = 2.0
@@ -69,7 +72,7 @@ finally:
 
 def summary(ms):
     a = np.asarray(ms)
-    return {"n": a.size, "p50": _ros.pct(a, 50), "p90": _ros.pct(a, 90), "p99": _ros.pct(a, 99),
+    return {"n": a.size, "p50": pct(a, 50), "p90": pct(a, 90), "p99": pct(a, 99),
             "max": float(a.max()), "mean": float(a.mean())}
 
 
@@ -84,11 +87,11 @@ def main():
                         help="driver read_server parameter (default process, the driver's own default)")
     parser.add_argument("--idle-rtf", type=float, default=None,
                         help="driver fast_idle_rtf (default: the driver's own default)")
-    parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (60-70; default random)")
+    parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (60-80; default: a free one)")
     args = parser.parse_args()
     calls = args.calls or (500 if args.quick else 2000)
     block = max(1, min(args.block, calls))
-    domain = _ros.setup_environment(args.domain)
+    domain = isolate(BENCH_DOMAINS, domain=args.domain, probe=True)
 
     import rclpy
 
@@ -99,10 +102,10 @@ def main():
     home_deg = model.to_user(model.home)
 
     rclpy.init()
-    client = _ros.Client("dexter_bench_latency")
+    client = RosClient("dexter_bench_latency")
     print(f"bench_read_latency: read_arm_q round trip, driver ({args.mode} mode) vs a bare rclpy service")
-    print(_ros.machine_line())
-    others = _ros.foreign_nodes(client.node)
+    print(machine_line())
+    others = other_nodes(client.node, settle_s=1.0)
     print(f"ROS_DOMAIN_ID {domain}, discovery LOCALHOST; {calls} calls each in alternating blocks of {block}"
           + (f"; WARNING other nodes in the domain: {others}" if others else ""))
     params = {"mode": args.mode, "read_server": args.read_server}
@@ -110,28 +113,28 @@ def main():
     if args.idle_rtf is not None:
         params["fast_idle_rtf"] = args.idle_rtf
         print(f"driver fast_idle_rtf {args.idle_rtf:g} (not the default)")
-    driver = _ros.Child.node("dexter_driver", params)
-    bare = _ros.Child.python(BARE_SERVER, "bare_read_server")
+    driver = NodeProcess("dexter_driver", params)
+    bare = ChildProcess.python(BARE_SERVER, "bare_read_server")
     times = {"driver": [], "bare": []}
     checks = {"driver": 0, "bare": 0}
     try:
-        clients = {"driver": client.client(ReadArmQ, "/dexter/read_arm_q", timeout=60.0),
-                   "bare": client.client(ReadArmQ, "/bench/read_arm_q", timeout=60.0)}
-        first, _ = client.call(clients["driver"], ReadArmQ.Request())
+        services = {"driver": "/dexter/read_arm_q", "bare": "/bench/read_arm_q"}
+        for name in services.values():
+            client.service(ReadArmQ, name, timeout=60.0)
+        first = client.call_until_answered(ReadArmQ, services["driver"])
         if not first.success or np.abs(np.asarray(first.q) - home_deg).max() > 0.05:
             print(f"  WARNING: unexpected driver answer {first}")
-        for name in clients:  # warm-up
+        for name in services.values():  # warm-up
             for _ in range(100):
-                client.call(clients[name], ReadArmQ.Request())
+                client.call(ReadArmQ, name, ReadArmQ.Request())
         time.sleep(0.5)
         t0 = time.perf_counter()
         done = 0
         while done < calls:
             n = min(block, calls - done)
             for name in ("driver", "bare"):
-                c = clients[name]
                 for _ in range(n):
-                    response, dt = client.call(c, ReadArmQ.Request())
+                    response, dt = client.timed_call(ReadArmQ, services[name], ReadArmQ.Request(), timeout=10.0)
                     times[name].append(1e3 * dt)
                     checks[name] += bool(response.success) and len(response.q) == 8
             done += n

@@ -1,12 +1,13 @@
 """Real-time factor of the whole suite through ROS in fast mode (lockstep driver <-> controller).
 
 Starts ``dexter_driver --ros-args -p mode:=fast``, ``dexter_planner`` and
-``dexter_controller`` from ``.venv/bin`` as subprocesses, with
+``dexter_controller`` from ``.venv/bin`` as subprocesses (``dexter_testing.suite.Suite``), with
 ``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` (forced: DDS never leaves
 loopback; ``ROS_STATIC_PEERS`` and DDS profile variables are removed from the
-environment) and a private ``ROS_DOMAIN_ID`` from 71-80 (the first one, in
+environment) and a private ``ROS_DOMAIN_ID`` from 60-80 (the first one, in
 random order, on which no ROS node is seen; ``--domain`` to force one).
-A client node spinning in a background thread then calls
+A client node spinning in a background thread moves the arm home once (the
+driver's discovery of the other nodes settles), then calls
 ``/dexter/move_arm_q`` (``wait: true``) for a few moves and measures, per
 move:
 
@@ -33,21 +34,20 @@ Run: ``.venv/bin/python bench/bench_suite_rtf.py [--quick] [--no-observer] [--do
 
 import argparse
 import os
-import random
-import signal
 import statistics
-import subprocess
 import sys
-import tempfile
-import threading
 import time
 from pathlib import Path
+
+sys.path.insert(0, str(Path(__file__).resolve().parent))
+
 from _report import table  # noqa: E402
 
-ROOT = Path(__file__).resolve().parents[1]
-BIN = Path(sys.executable).parent
+from dexter_testing.client import RosClient, stamp_ns, wait_until  # noqa: E402
+from dexter_testing.environment import BENCH_DOMAINS, isolate  # noqa: E402
+from dexter_testing.suite import Suite, move_arm_q  # noqa: E402
+
 TARGET_RTF = 2.0
-DOMAINS = list(range(71, 81))
 
 # Joint moves (deg, velocity); every series starts and ends at home.
 HOME = [0, 0, 60, 0, 60, 0, 45, 0]
@@ -60,144 +60,6 @@ MOVES = [
     (HOME, 1.0),
 ]
 QUICK_MOVES = [MOVES[0], MOVES[1]]
-# Variables that could send DDS traffic off loopback (peers, XML profiles) or override the range.
-UNSAFE_VARIABLES = ("ROS_STATIC_PEERS", "FASTRTPS_DEFAULT_PROFILES_FILE", "FASTDDS_DEFAULT_PROFILES_FILE",
-                    "RMW_FASTRTPS_USE_QOS_FROM_XML", "ROS_LOCALHOST_ONLY", "CYCLONEDDS_URI")
-
-
-def loopback_env(domain):
-    """The environment of this process and of every node: loopback discovery, private domain."""
-    env = os.environ.copy()
-    for key in UNSAFE_VARIABLES:
-        env.pop(key, None)
-    env["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
-    env["ROS_DOMAIN_ID"] = str(domain)
-    return env
-
-
-class Node:
-    """One suite node as a subprocess in its own session (so its group can be killed, and only it)."""
-
-    def __init__(self, executable, ros_args, env):
-        self.name = executable
-        self.log = tempfile.NamedTemporaryFile("w+", prefix=f"bench-{executable}-", suffix=".log", delete=False)
-        args = [str(BIN / executable), "--ros-args", "--log-level", "warn", *ros_args]
-        self.process = subprocess.Popen(args, stdout=self.log, stderr=subprocess.STDOUT, env=env,
-                                        start_new_session=True, cwd=str(ROOT))
-
-    def alive(self):
-        return self.process.poll() is None
-
-    def output(self):
-        self.log.flush()
-        return Path(self.log.name).read_text(errors="replace")
-
-    def stop(self, timeout=10.0):
-        """SIGINT, then SIGKILL of its process group; returns (exit code, how)."""
-        how = "exited before"
-        if self.process.poll() is None:
-            how = "SIGINT"
-            self.process.send_signal(signal.SIGINT)
-            try:
-                self.process.wait(timeout)
-            except subprocess.TimeoutExpired:
-                how = "SIGKILL"
-                try:
-                    os.killpg(self.process.pid, signal.SIGKILL)
-                except ProcessLookupError:
-                    pass
-                self.process.wait(timeout)
-        return self.process.returncode, how
-
-
-def cpu_seconds(pid):
-    """User + system CPU time (s) of a process, all its threads, from /proc."""
-    try:
-        fields = Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()
-    except OSError:
-        return float("nan")
-    return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
-
-
-def probe_domain(rclpy, domain, wait_s=1.5):
-    """Names of the ROS nodes seen on ``domain`` within ``wait_s`` (own probe node excluded)."""
-    context = rclpy.Context()
-    rclpy.init(context=context, domain_id=domain)
-    try:
-        node = rclpy.create_node("dexter_bench_domain_probe", context=context)
-        deadline = time.monotonic() + wait_s
-        names = []
-        while time.monotonic() < deadline:
-            names = [n for n in node.get_node_names() if n != "dexter_bench_domain_probe"]
-            if names:
-                break
-            time.sleep(0.1)
-        node.destroy_node()
-        return names
-    finally:
-        rclpy.shutdown(context=context)
-
-
-class Client:
-    """rclpy client spun in a background thread (calls wait on futures)."""
-
-    def __init__(self, rclpy, observe_states=True):
-        from rclpy.executors import SingleThreadedExecutor
-        from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
-        from sensor_msgs.msg import JointState
-
-        from dexter_interfaces.msg import MotionStatus
-
-        self.node = rclpy.create_node("dexter_bench_rtf_client")
-        self.lock = threading.Lock()
-        self.states = []    # (stamp_ns, wall monotonic s)
-        self.statuses = []  # (motion_id, state, stamp_ns, message)
-        best_effort = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT, history=HistoryPolicy.KEEP_LAST)
-        reliable = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
-        if observe_states:
-            self.node.create_subscription(JointState, "/dexter/joint_states", self._on_state, best_effort)
-        self.node.create_subscription(MotionStatus, "/dexter/motion_status", self._on_status, reliable)
-        self.executor = SingleThreadedExecutor()
-        self.executor.add_node(self.node)
-        self._stop = threading.Event()
-        self.thread = threading.Thread(target=self._spin, daemon=True)
-        self.thread.start()
-        self.clients = {}
-
-    def _spin(self):
-        # spin_once in a loop so that close() can end it from the main thread without racing the executor.
-        while not self._stop.is_set():
-            self.executor.spin_once(timeout_sec=0.05)
-
-    def _on_state(self, msg):
-        now = time.monotonic()
-        stamp = msg.header.stamp.sec * 1_000_000_000 + msg.header.stamp.nanosec
-        with self.lock:
-            self.states.append((stamp, now))
-
-    def _on_status(self, msg):
-        stamp = msg.stamp.sec * 1_000_000_000 + msg.stamp.nanosec
-        with self.lock:
-            self.statuses.append((msg.motion_id, msg.state, stamp, msg.message))
-
-    def call(self, srv_type, name, request, timeout):
-        client = self.clients.get(name)
-        if client is None:
-            client = self.clients[name] = self.node.create_client(srv_type, name)
-        if not client.wait_for_service(timeout_sec=timeout):
-            raise TimeoutError(f"service {name} not available after {timeout} s")
-        done = threading.Event()
-        future = client.call_async(request)
-        future.add_done_callback(lambda _: done.set())
-        if not done.wait(timeout):
-            raise TimeoutError(f"service {name} did not answer within {timeout} s")
-        return future.result()
-
-    def close(self):
-        self._stop.set()
-        self.thread.join(timeout=5.0)
-        self.executor.shutdown(timeout_sec=5.0)
-        self.node.destroy_node()
 
 
 def main(argv=None):
@@ -206,88 +68,63 @@ def main(argv=None):
     parser.add_argument("--no-observer", action="store_true",
                         help="do not subscribe to joint_states (sim time from motion_status stamps only), "
                              "to see what the observer costs")
-    parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID to use (default: a free one, 71-80)")
+    parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID to use (default: a free one, 60-80)")
     args = parser.parse_args(argv)
     moves = QUICK_MOVES if args.quick else MOVES
     wall0 = time.perf_counter()
 
-    # This process talks DDS too: same environment before rclpy is imported.
-    for key in UNSAFE_VARIABLES:
-        os.environ.pop(key, None)
-    os.environ["ROS_AUTOMATIC_DISCOVERY_RANGE"] = "LOCALHOST"
+    # This process talks DDS too: the same environment as the nodes, before rclpy starts.
+    domain = isolate(BENCH_DOMAINS, domain=args.domain, probe=True)
     import rclpy
+    from sensor_msgs.msg import JointState
 
-    if args.domain is not None:
-        domain, seen = args.domain, probe_domain(rclpy, args.domain)
-        if seen:
-            print(f"warning: domain {domain} already has nodes {seen}")
-    else:
-        candidates = DOMAINS[:]
-        random.SystemRandom().shuffle(candidates)
-        domain = None
-        for d in candidates:
-            if not probe_domain(rclpy, d):
-                domain = d
-                break
-        if domain is None:
-            print("no free ROS domain in 71-80 (every one has nodes): giving up")
-            return 2
-    env = loopback_env(domain)
-    os.environ["ROS_DOMAIN_ID"] = str(domain)
+    from dexter_interfaces.msg import MotionStatus
 
-    from dexter_interfaces.srv import MoveArmQ, ReadArmQ
-
-    nodes = []
+    suite = None
     client = None
     rows, results, failures = [], [], []
     try:
         t_start = time.monotonic()
-        nodes.append(Node("dexter_driver", ["-p", "mode:=fast"], env))
-        nodes.append(Node("dexter_planner", [], env))
-        nodes.append(Node("dexter_controller", [], env))
-        rclpy.init(domain_id=domain)
-        client = Client(rclpy, observe_states=not args.no_observer)
-        client.call(ReadArmQ, "/dexter/read_arm_q", ReadArmQ.Request(), timeout=60.0)
-        # The driver refuses moves until it sees the planner's and the controller's subscriptions.
-        deadline = time.monotonic() + 60.0
-        while True:
-            names = set(client.node.get_node_names())
-            if {"dexter_driver", "dexter_planner", "dexter_controller"} <= names:
-                break
-            if time.monotonic() > deadline:
-                raise TimeoutError(f"suite did not come up in 60 s; nodes seen: {sorted(names)}")
-            dead = [n.name for n in nodes if not n.alive()]
-            if dead:
-                raise RuntimeError(f"node(s) exited during start-up: {dead}")
-            time.sleep(0.1)
+        suite = Suite()
+        rclpy.init()
+        client = RosClient("dexter_bench_rtf_client")
+        states = []    # (stamp ns, wall monotonic s)
+        if not args.no_observer:
+            states = client.collect(JointState, "/dexter/joint_states", depth=100, reliable=False,
+                                    transform=lambda m: (stamp_ns(m), time.monotonic()))
+        statuses = client.collect(MotionStatus, "/dexter/motion_status", depth=100,
+                                  transform=lambda m: (m.motion_id, m.state, stamp_ns(m), m.message))
+        suite.wait_ready(client)
+        warm_up = move_arm_q(client, HOME, 1.0, discovery_timeout=30.0)
+        if not warm_up.success:
+            raise RuntimeError(f"the first move (home) failed: {warm_up.message}")
         startup = time.monotonic() - t_start
         print(f"Dexter suite real-time factor benchmark: driver mode fast, ROS_DOMAIN_ID={domain}, "
-              f"ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST; suite up in {startup:.1f} s wall"
+              f"ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST; suite up and a first move home in {startup:.1f} s wall"
               + ("; no joint_states subscription (--no-observer)" if args.no_observer else ""))
         print()
 
-        cpu_total = {n.name: 0.0 for n in nodes}
+        nodes = suite.nodes
+        cpu_total = {name: 0.0 for name in nodes}
         sim_total = wall_total = 0.0
         for i, (q, velocity) in enumerate(moves):
-            request = MoveArmQ.Request(q=[float(v) for v in q], velocity=float(velocity), wait=True)
-            for attempt in range(20):
-                with client.lock:
-                    n_states0, n_status0 = len(client.states), len(client.statuses)
-                cpu0 = {n.name: cpu_seconds(n.process.pid) for n in nodes}
-                w0 = time.monotonic()
-                response = client.call(MoveArmQ, "/dexter/move_arm_q", request, timeout=120.0)
-                w1 = time.monotonic()
-                cpu1 = {n.name: cpu_seconds(n.process.pid) for n in nodes}
-                if response.success or "not running" not in response.message or attempt == 19:
-                    break
-                time.sleep(0.25)  # discovery still settling
-            time.sleep(0.05)  # the last messages in flight
-            with client.lock:
-                statuses = client.statuses[n_status0:]
-                received = client.states[n_states0:]
+            n_states0, n_status0 = len(states), len(statuses)
+            cpu0 = {name: node.cpu_seconds() for name, node in nodes.items()}
+            w0 = time.monotonic()
+            response = move_arm_q(client, q, velocity, discovery_timeout=0.0)
+            w1 = time.monotonic()
+            cpu1 = {name: node.cpu_seconds() for name, node in nodes.items()}
+            try:  # the last messages in flight
+                wait_until(lambda: any(s[1] >= MotionStatus.SUCCEEDED for s in statuses[n_status0:]), 5.0,
+                           what="the terminal status")
+            except TimeoutError:
+                pass  # reported as nan below
+            time.sleep(0.05)
+            motion = statuses[n_status0:]
+            received = states[n_states0:]
             wall = w1 - w0
-            accepted = [s for s in statuses if s[1] == 0]
-            terminal = [s for s in statuses if s[1] >= 2]
+            accepted = [s for s in motion if s[1] == MotionStatus.ACCEPTED]
+            terminal = [s for s in motion if s[1] >= MotionStatus.SUCCEEDED]
             sim_st = ((terminal[-1][2] - accepted[0][2]) * 1e-9) if accepted and terminal else float("nan")
             planned = float("nan")
             if accepted and accepted[0][3].startswith("trajectory of "):
@@ -343,25 +180,20 @@ def main(argv=None):
                         [[name, f"{cpu / sim_total:.3f}", f"{cpu / wall_total:.3f}"]
                          for name, cpu in cpu_total.items()]))
     except BaseException:
-        for n in nodes:
-            out = n.output().strip()
+        for name, node in (suite.nodes.items() if suite is not None else ()):
+            out = node.output().strip()
             if out:
-                print(f"--- {n.name} log:\n{out[-3000:]}", file=sys.stderr)
+                print(f"--- {name} log:\n{out[-3000:]}", file=sys.stderr)
         raise
     finally:
         if client is not None:
             client.close()
         if rclpy.ok():
             rclpy.shutdown()
-        stops = [(n.name, *n.stop()) for n in nodes]
-        if stops:
-            print("\nshutdown: " + "; ".join(f"{name} exit {code} ({how})" for name, code, how in stops))
-            left = [n.name for n in nodes if n.alive()]
-            if left:
-                print(f"warning: still running: {left}")
-            else:
-                for n in nodes:
-                    Path(n.log.name).unlink(missing_ok=True)
+        if suite is not None:
+            codes = suite.stop()
+            print("\nshutdown: " + "; ".join(f"{name} exit {code} ({suite.nodes[name].stopped_by})"
+                                             for name, code in codes.items()))
         print(f"benchmark wall time {time.perf_counter() - wall0:.1f} s")
     return 0 if not failures else 1
 

@@ -86,7 +86,9 @@ def nodes_in_domain(domain, settle_s=3.5):
         context.try_shutdown()
 
 
-def other_nodes(node):
-    """Fully qualified names of the nodes ``node`` sees, itself left out."""
+def other_nodes(node, settle_s=0.0):
+    """Fully qualified names of the nodes ``node`` sees (after ``settle_s`` wall seconds), itself left out."""
+    if settle_s > 0.0:
+        time.sleep(settle_s)
     return [f"{ns.rstrip('/')}/{name}" for name, ns in node.get_node_names_and_namespaces()
             if name != node.get_name()]
