@@ -1,7 +1,11 @@
-"""Test session set-up: the Dexter plugin (private loopback domain, rclpy fixtures, joint_states invariants).
+"""Test session set-up: the Dexter plugin (private loopback domain, rclpy fixtures, joint_states invariants),
+and the lone driver that test modules share among their tests.
 
-Imported rather than listed in ``pytest_plugins``, which pytest refuses in a conftest below the rootdir.
+The plugin is imported rather than listed in ``pytest_plugins``, which pytest refuses in a conftest below
+the rootdir.
 """
+
+import pytest
 
 from dexter_testing.pytest_plugin import (  # noqa: F401
     client,
@@ -11,3 +15,30 @@ from dexter_testing.pytest_plugin import (  # noqa: F401
     pytest_terminal_summary,
     ros,
 )
+
+
+@pytest.fixture(scope="module")
+def driver(ros):
+    """The driver alone, one per module; a low idle real-time factor so that a client receives every state."""
+    from dexter_testing.processes import NodeProcess
+
+    node = NodeProcess("dexter_driver", {"mode": "fast", "fast_idle_rtf": 2.0})
+    yield node
+    assert node.stop() == 0, node.output()
+
+
+@pytest.fixture(autouse=True)
+def driver_at_home(request):
+    """A test of a module's lone driver starts with the arm held at home, whatever the one before it left."""
+    if "driver" not in request.fixturenames:
+        return
+    from sensor_msgs.msg import JointState
+
+    from dexter_interfaces.srv import ReadArmQ
+    from dexter_model import RobotModel
+    from dexter_testing.suite import servo_to
+
+    client = request.getfixturevalue("client")
+    states = client.collect(JointState, "/dexter/joint_states")
+    client.call_until_answered(ReadArmQ, "/dexter/read_arm_q")  # the driver may have just started
+    servo_to(client, states, RobotModel.from_yaml("dexter").home)

@@ -10,34 +10,17 @@ from dexter_interfaces.msg import JointCommand
 from dexter_interfaces.srv import MoveArmC, MoveArmQ, ReadArmC, ReadArmQ
 from dexter_model import RobotModel
 from dexter_testing.client import stamp_s, wait_until
-from dexter_testing.processes import NodeProcess
-from dexter_testing.suite import servo_command, servo_to
+from dexter_testing.suite import servo_command
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
 
 
-@pytest.fixture(scope="module")
-def driver(ros):
-    # A low idle real-time factor so that the test client receives every joint_states message.
-    node = NodeProcess("dexter_driver", {"mode": "fast", "fast_idle_rtf": 2.0})
-    yield node
-    assert node.stop() == 0, node.output()
-
-
 @pytest.fixture
 def states(driver, client):
     received = client.collect(JointState, "/dexter/joint_states")
-    client.call_until_answered(ReadArmQ, "/dexter/read_arm_q")
     wait_until(lambda: len(received) > 5, 30, what="joint_states")
     return received
-
-
-@pytest.fixture(autouse=True)
-def at_home(request):
-    """Every test of the module's driver starts with the arm held at home, whatever the one before left."""
-    if "driver" in request.fixturenames:
-        servo_to(request.getfixturevalue("client"), request.getfixturevalue("states"), MODEL.home)
 
 
 def wait_sim_time(states, seconds, timeout=60):

@@ -13,7 +13,7 @@ from dexter_interfaces.srv import ReadArmC, ReadArmQ
 from dexter_model import RobotModel
 from dexter_testing.client import diagnostic_values, stamp_s, wait_until
 from dexter_testing.processes import NodeProcess
-from dexter_testing.suite import servo_command, servo_to
+from dexter_testing.suite import servo_command
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
@@ -43,23 +43,6 @@ def running(pid):
     except FileNotFoundError:
         return False
     return "\nState:\tZ" not in status
-
-
-@pytest.fixture(scope="module")
-def driver(ros):
-    node = NodeProcess("dexter_driver", {"mode": "fast", "fast_idle_rtf": 2.0})
-    yield node
-    assert node.stop() == 0, node.output()
-
-
-@pytest.fixture(autouse=True)
-def at_home(request):
-    """Every test of the module's driver starts with the arm held at home, whatever the one before left."""
-    if "driver" in request.fixturenames:
-        client = request.getfixturevalue("client")
-        states = client.collect(JointState, "/dexter/joint_states")
-        client.call_until_answered(ReadArmQ, "/dexter/read_arm_q")  # the module's driver may have just started
-        servo_to(client, states, MODEL.home)
 
 
 def test_reads_come_from_a_helper_process_in_the_driver_namespace(driver, client):
