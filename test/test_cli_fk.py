@@ -33,7 +33,8 @@ def test_text_output_has_pose_and_elbow():
     assert result.returncode == 0
     pose_line, elbow_line = result.stdout.strip().splitlines()
     np.testing.assert_allclose([float(v) for v in pose_line.split()], [529.02266, -581.505246, 0, 75, 90, 90], atol=1e-5)
-    assert elbow_line.startswith("elbow ")
+    label, value = elbow_line.split()
+    assert label == "elbow" and float(value) == pytest.approx(90.0, abs=1e-6)  # the documented home elbow
 
 
 @pytest.mark.parametrize(

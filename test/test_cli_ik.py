@@ -133,7 +133,8 @@ def test_stdin_batch_warm_starts_and_reports_bad_lines(model):
     assert out[0]["success"] and out[1]["success"]
     assert out[1]["iterations"] <= 4  # warm start from the line before
     reaches(model, out[1]["q"], lines[1]["p"], 90.5)
-    assert out[2] == {"success": False, "line": 3, "error": out[2]["error"]} and "JSON" in out[2]["error"]
+    assert set(out[2]) == {"success", "line", "error"} and out[2]["success"] is False and out[2]["line"] == 3
+    assert "JSON" in out[2]["error"]
     assert out[3]["success"] is False and "6 numbers" in out[3]["error"]
     assert out[4]["success"] is False and out[4]["reason"].startswith("unreachable")
     assert out[5]["success"] and out[5]["q"][0] == 5.0

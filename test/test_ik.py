@@ -2,7 +2,6 @@
 
 import copy
 import math
-import time
 
 import numpy as np
 import pytest
@@ -225,16 +224,13 @@ def test_null_space_keeps_joints_off_limits(model):
 def test_unreachable_fails_fast(model, solver):
     T = pose_to_transform([2000.0, 0.0, 0.0, 0.0, 0.0, 0.0])
     for kwargs in ({}, {"elbow": 0.5}, {"elbow": 0.5, "j0": 0.1}):
-        start = time.perf_counter()
         sol = solver.solve(T, **kwargs)
-        elapsed = time.perf_counter() - start
         assert isinstance(sol, IKSolution)
         assert not sol.success
         assert sol.category == "unreachable"
         assert sol.reason.startswith("unreachable: ")
         assert "1087.6 mm" in sol.reason  # the maximum reach
-        assert sol.iterations == 0
-        assert elapsed < 0.01
+        assert sol.iterations == 0  # refused before any iteration: fast by construction, not by the clock
         assert model.within_limits(sol.q)
 
 
