@@ -145,16 +145,28 @@ class Tracker:
         self._now = None
 
     @classmethod
-    def from_settings(cls, model, dynamics, settings):
-        """The tracker of a controller with ``settings`` (a ControllerSettings; tolerances from the config)."""
-        tolerances = Tolerances.from_config(model.config["controller"], model.joint_names)
+    def from_settings(cls, model, dynamics, settings, tolerances=None):
+        """The tracker of a controller with ``settings`` (a ControllerSettings).
+
+        ``tolerances`` default to those of the configuration's ``controller`` section.
+        """
+        if tolerances is None:
+            tolerances = Tolerances.from_config(model.config["controller"], model.joint_names)
         return cls(model, dynamics, settings.mode, settings.period, settings.horizon_samples, tolerances,
                    settings.cartesian_gain, settings.status_period, settings.cartesian_position_gain)
 
     @classmethod
-    def from_config(cls, model, dynamics, **overrides):
-        """The tracker of a controller started on ``model``'s configuration, with settings ``overrides``."""
-        return cls.from_settings(model, dynamics, ControllerSettings.from_config(model.config, **overrides))
+    def from_config(cls, model, dynamics, config=None, tolerances=None, **overrides):
+        """The tracker of a controller started on a configuration (default ``model.config``).
+
+        The one place where the ``controller`` section becomes a :class:`Tracker` (node, closed loop,
+        tests). ``overrides`` are settings of :class:`~dexter_control.settings.ControllerSettings` by
+        name (the node's parameters); ``tolerances`` replace those of the section.
+        """
+        config = model.config if config is None else config
+        if tolerances is None:
+            tolerances = Tolerances.from_config(config["controller"], model.joint_names)
+        return cls.from_settings(model, dynamics, ControllerSettings.from_config(config, **overrides), tolerances)
 
     @property
     def active(self):

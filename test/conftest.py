@@ -1,34 +1,44 @@
-"""Test session set-up: DDS stays on loopback and every session gets its own domain."""
+"""Test session set-up: the Dexter plugin (private loopback domain, rclpy fixtures, joint_states invariants),
+and the lone driver that test modules share among their tests.
 
-import os
-import random
-import sys
-from pathlib import Path
+The plugin is imported rather than listed in ``pytest_plugins``, which pytest refuses in a conftest below
+the rootdir.
+"""
 
-# Set before anything imports rclpy, so that every process started by the
-# tests inherits them.
-os.environ.setdefault("ROS_AUTOMATIC_DISCOVERY_RANGE", "LOCALHOST")
-sys.path.insert(0, str(Path(__file__).parent))  # ros_harness
-os.environ["ROS_DOMAIN_ID"] = str(random.SystemRandom().randint(1, 100))
+import pytest
 
-import pytest  # noqa: E402
-
-
-@pytest.fixture(scope="session")
-def ros():
-    """rclpy initialised once for the whole session; shut down at the end."""
-    import rclpy
-
-    rclpy.init()
-    yield rclpy
-    rclpy.try_shutdown()
+from dexter_testing.pytest_plugin import (  # noqa: F401
+    client,
+    joint_state_monitor,
+    pytest_runtest_call,
+    pytest_runtest_teardown,
+    pytest_terminal_summary,
+    ros,
+)
 
 
-@pytest.fixture
-def client(ros):
-    """A fresh client node per test."""
-    from ros_harness import RosClient
+@pytest.fixture(scope="module")
+def driver(ros):
+    """The driver alone, one per module; a low idle real-time factor so that a client receives every state."""
+    from dexter_testing.processes import NodeProcess
 
-    c = RosClient()
-    yield c
-    c.close()
+    node = NodeProcess("dexter_driver", {"mode": "fast", "fast_idle_rtf": 2.0})
+    yield node
+    assert node.stop() == 0, node.output()
+
+
+@pytest.fixture(autouse=True)
+def driver_at_home(request):
+    """A test of a module's lone driver starts with the arm held at home, whatever the one before it left."""
+    if "driver" not in request.fixturenames:
+        return
+    from sensor_msgs.msg import JointState
+
+    from dexter_interfaces.srv import ReadArmQ
+    from dexter_model import RobotModel
+    from dexter_testing.suite import servo_to
+
+    client = request.getfixturevalue("client")
+    states = client.collect(JointState, "/dexter/joint_states")
+    client.call_until_answered(ReadArmQ, "/dexter/read_arm_q")  # the driver may have just started
+    servo_to(client, states, RobotModel.from_yaml("dexter").home)

@@ -10,7 +10,7 @@ import sys
 import textwrap
 import threading
 
-from ros_harness import wait_until
+from dexter_testing.client import wait_until
 from test_interface_hashes import EXPECTED
 
 # A peer process: publishes one TFMessage (transient local, so a late subscriber still gets it)
