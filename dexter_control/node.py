@@ -1,12 +1,16 @@
 """``dexter_controller``: tracks planned trajectories, commands the driver at the state rate."""
 
+import math
 import sys
+from collections import OrderedDict
 
 import numpy as np
 from rclpy.node import Node
+from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import JointState
 
 from dexter_common import topics
+from dexter_common.drops import DropCounter, DropReason, drops_status
 from dexter_common.conversions import float_array, stamp_to_ns
 from dexter_common.parameters import declare_all, declare_config
 from dexter_common.runner import run_node
@@ -15,8 +19,19 @@ from dexter_model import RobotModel
 from dexter_model.motion_state import ErrorCode, MotionState
 
 from .dynamics import DynamicsModel
+from .plausibility import StateHistory
 from .settings import ControllerSettings
 from .tracking import Tracker
+
+#: Recent joint states kept to check requests against, ns of their stamps.
+HISTORY_NS = 2_000_000_000
+#: A forward gap between two joint states longer than this means another driver, ns.
+DRIVER_GAP_NS = 1_000_000_000
+#: How far a request's start may lie from the measured joint state it was made at, deg.
+START_TOLERANCE_DEG = 0.05
+#: Requested motions and early trajectories remembered.
+KEPT_MOTIONS = 8
+
 
 class ControllerNode(Node):
     """ROS adapter around :class:`~dexter_control.tracking.Tracker`."""
@@ -33,16 +48,36 @@ class ControllerNode(Node):
         self.last_motion_id = 0
         self.latest_state = None
         self.start_after_ns = 0
+        self.drops = DropCounter()
+        self.history = StateHistory(span_ns=HISTORY_NS, tolerance=math.radians(START_TOLERANCE_DEG),
+                                    max_velocity=self.model.limits.velocity, driver_gap_ns=DRIVER_GAP_NS)
+        # Motions whose consistent request has been seen (id -> stamp), and trajectories that came first.
+        self.requested = OrderedDict()
+        self.early_trajectories = OrderedDict()
+        self.unchecked = OrderedDict()
         self.command_pub = self.create_publisher(JointCommand, topics.JOINT_COMMAND, topics.RELIABLE)
         self.status_pub = self.create_publisher(MotionStatus, topics.MOTION_STATUS, topics.RELIABLE)
         self.create_subscription(PlannedTrajectory, topics.PLANNED_TRAJECTORY, self._on_trajectory, topics.RELIABLE)
         self.create_subscription(MotionRequest, topics.MOTION_REQUEST, self._on_request, topics.RELIABLE)
         self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, 1)
+        self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, topics.STREAM_DEPTH)
+        self.create_timer(1.0, self._publish_diagnostics)
         self.get_logger().info(f"Dexter controller up: {p.mode}")
+
+    def _drop(self, topic, reason, detail=""):
+        self.drops.drop(topic, reason, detail)
+        self.get_logger().warning(f"{topic} dropped: {reason.value} ({detail})", throttle_duration_sec=1.0)
 
     def _on_trajectory(self, msg):
         # A repeated motion id is the same motion planned again (the driver re-sends unanswered requests).
         if not msg.success or msg.motion_id == self.last_motion_id:
+            return
+        if msg.motion_id not in self.requested:
+            # Its request may still be on its way (another writer): kept until it comes, then started.
+            self.early_trajectories[msg.motion_id] = msg
+            while len(self.early_trajectories) > KEPT_MOTIONS:
+                _, dropped = self.early_trajectories.popitem(last=False)
+                self._drop(topics.PLANNED_TRAJECTORY, DropReason.UNREQUESTED_MOTION, f"motion {dropped.motion_id}")
             return
         self.last_motion_id = msg.motion_id
         points = msg.trajectory.points
@@ -76,12 +111,43 @@ class ControllerNode(Node):
             status = self.tracker.stop(msg.motion_id)
             if status is not None:
                 self._publish_status(status, msg.stamp)
+            return
+        mismatch = self.history.mismatch(stamp_to_ns(msg.stamp), msg.start_position)
+        if mismatch is None:  # made after the newest state received: checked when the next one comes
+            self.unchecked[msg.motion_id] = msg
+            while len(self.unchecked) > KEPT_MOTIONS:
+                _, dropped = self.unchecked.popitem(last=False)
+                self._drop(topics.MOTION_REQUEST, DropReason.FUTURE_STAMP, f"motion {dropped.motion_id}")
+            return
+        if mismatch:
+            self._drop(topics.MOTION_REQUEST, DropReason.START_MISMATCH, f"motion {msg.motion_id}: {mismatch}")
+            return
+        self.requested[msg.motion_id] = stamp_to_ns(msg.stamp)
+        while len(self.requested) > KEPT_MOTIONS:
+            self.requested.popitem(last=False)
+        early = self.early_trajectories.pop(msg.motion_id, None)
+        if early is not None:
+            self._on_trajectory(early)
+
+    def _abandon(self, why):
+        """The driver of the tracked motion is gone: forget the motion, send nothing for it."""
+        if self.tracker.active:
+            self.get_logger().warning(f"motion {self.tracker.motion.motion_id} abandoned: {why}")
+        self.tracker.abandon()
+        self.last_motion_id = 0
+        self.requested.clear()
+        self.early_trajectories.clear()
+        self.unchecked.clear()
 
     def _on_state(self, msg):
         self.latest_state = msg
+        stamp_ns = stamp_to_ns(msg.header.stamp)
+        if self.history.add(stamp_ns, msg.position):
+            self._abandon("joint_states started a new time line (the driver was restarted)")
+        for motion_id in [k for k, request in self.unchecked.items() if stamp_to_ns(request.stamp) <= stamp_ns]:
+            self._on_request(self.unchecked.pop(motion_id))
         if not self.tracker.active:
             return
-        stamp_ns = stamp_to_ns(msg.header.stamp)
         if stamp_ns < self.start_after_ns:
             return
         if self.last_update_ns is not None and 0 < stamp_ns - self.last_update_ns < self.min_spacing_ns:
@@ -114,6 +180,11 @@ class ControllerNode(Node):
                            max_tracking_error=float(status.max_tracking_error), message=status.message)
         msg.stamp = stamp
         self.status_pub.publish(msg)
+
+    def _publish_diagnostics(self):
+        stamp = self.get_clock().now().to_msg()
+        self.diagnostics_pub.publish(drops_status(f"{self.get_fully_qualified_name()}: received messages",
+                                                  self.drops, stamp))
 
     def close(self):
         """Release the dynamics model."""

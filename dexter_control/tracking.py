@@ -197,6 +197,10 @@ class Tracker:
         self.motion = None
         return status
 
+    def abandon(self):
+        """Forget the motion without a status (its driver is gone)."""
+        self.motion = None
+
     def _status(self, state, errors, message, error_code=ErrorCode.SUCCESSFUL):
         m = self.motion
         duration = m.trajectory.duration

@@ -1,15 +1,29 @@
-"""Which ``joint_command`` messages reach the servo core, and what becomes of them.
+"""Which ``joint_command`` messages reach the servo core.
 
-Commands of the running motion are followed; motion id 0 is a direct servo
-command, accepted only while no motion runs. A command of any other motion
-is stale (an old or foreign motion) and ignored. A command the core refuses
-(non-finite, outside the limits) makes the arm hold.
+Anyone on the DDS domain can publish ``joint_command``. A command is applied
+only when it could have come from the controller answering this driver:
+
+- it belongs to the running motion (motion id 0, a direct servo command, only
+  with ``allow_direct_commands`` and while no motion runs);
+- its stamp is the stamp of a state this driver has published, newer than the
+  newest command applied (no replay, no command from the future);
+- the first sample of a motion's command lies within ``max_command_jump`` of the measured position
+  (the controller aborts a motion whose tracking error passes its path tolerance, 2 deg by default;
+  direct servo commands may step, that is what they are for);
+- the servo core accepts it (finite, the right sizes, within the limits).
+
+Anything else is dropped and counted (``/diagnostics``); a dropped command
+changes nothing: the running motion goes on (and if the genuine commands stop,
+the core brakes to a controlled stop on its own).
 """
 
 import numpy as np
 
 from dexter_common.conversions import stamp_to_ns
+from dexter_common.drops import DropReason
 from dexter_interfaces.msg import JointCommand
+
+TOPIC = "joint_command"
 
 
 class CommandGate:
@@ -23,31 +37,67 @@ class CommandGate:
         The motion the commands must belong to.
     epoch_ns : int
         Wall-clock offset of the stamps (0 in fast mode), ns.
+    drops : dexter_common.drops.DropCounter
+        Where dropped commands are counted.
+    allow_direct_commands : bool
+        Accept motion id 0 (a direct servo command) while no motion runs.
+    max_jump : float
+        Largest distance of a command's first sample from the measured position, rad.
     warn : callable
-        ``warn(text)`` for a refused command (throttled by the caller's logger).
+        ``warn(text)`` for a dropped command (throttled by the caller's logger).
     """
 
-    def __init__(self, core, book, epoch_ns, warn):
+    def __init__(self, core, book, epoch_ns, drops, allow_direct_commands=False, max_jump=np.radians(5.0),
+                 warn=lambda text: None):
         self.core = core
         self.book = book
         self.epoch_ns = int(epoch_ns)
+        self.drops = drops
+        self.allow_direct_commands = bool(allow_direct_commands)
+        self.max_jump = float(max_jump)
         self.warn = warn
         self.n = core.n
-        #: Newest stamp of any command seen, ns (the lockstep waits for the one answering a state).
+        #: Stamp of the newest command applied, ns (the lockstep waits for the one answering a state).
         self.last_stamp_ns = -1
+        #: Stamp of the newest state published, ns (set by the servo loop); no command may be newer.
+        self.latest_state_ns = -1
+
+    def _drop(self, reason, detail=""):
+        self.drops.drop(TOPIC, reason, detail)
+        self.warn(f"joint_command dropped: {reason.value}" + (f" ({detail})" if detail else ""))
 
     def apply(self, msg):
-        """Apply one ``joint_command`` message."""
-        if msg.motion_id == self.book.active_id():
-            if msg.motion_id != 0:
-                self.book.accept(msg.motion_id, "accepted by the controller (its first command arrived)")
-            stamp_ns = stamp_to_ns(msg.stamp) - self.epoch_ns
-            if msg.mode == JointCommand.MODE_HOLD:
-                reason = self.core.hold(np.asarray(msg.position) if len(msg.position) == self.n else None)
-            else:
-                reason = self.core.command(stamp_ns * 1e-9, msg.sample_times, msg.position, msg.velocity,
-                                           msg.effort, msg.motion_id)
-            if reason:
-                self.warn(f"joint_command refused: {reason}")
-                self.core.hold()
-        self.last_stamp_ns = max(self.last_stamp_ns, stamp_to_ns(msg.stamp))
+        """Apply one ``joint_command`` message, or drop it; returns True when applied."""
+        active = self.book.active_id()
+        if msg.motion_id != active:
+            self._drop(DropReason.NOT_THE_RUNNING_MOTION, f"motion {msg.motion_id}, running {active}")
+            return False
+        if msg.motion_id == 0 and not self.allow_direct_commands:
+            self._drop(DropReason.DIRECT_COMMANDS_OFF, "set allow_direct_commands:=true for servo tuning")
+            return False
+        stamp_ns = stamp_to_ns(msg.stamp)
+        if stamp_ns <= self.last_stamp_ns:
+            self._drop(DropReason.STALE_STAMP, f"{stamp_ns} ns, newest applied {self.last_stamp_ns} ns")
+            return False
+        if stamp_ns > self.latest_state_ns:
+            self._drop(DropReason.FUTURE_STAMP, f"{stamp_ns} ns, newest state {self.latest_state_ns} ns")
+            return False
+        if msg.motion_id != 0 and len(msg.position) >= self.n and all(np.isfinite(msg.position[:self.n])):
+            jump = np.abs(np.asarray(msg.position[:self.n]) - self.core.measurement().position)
+            if jump.max() > self.max_jump:
+                j = int(np.argmax(jump))
+                self._drop(DropReason.JUMP, f"J{j} {np.degrees(jump[j]):.1f} deg from the measured position, "
+                                            f"limit {np.degrees(self.max_jump):.1f} deg")
+                return False
+        if msg.mode == JointCommand.MODE_HOLD:
+            reason = self.core.hold(np.asarray(msg.position) if len(msg.position) == self.n else None)
+        else:
+            reason = self.core.command((stamp_ns - self.epoch_ns) * 1e-9, msg.sample_times, msg.position,
+                                       msg.velocity, msg.effort, msg.motion_id)
+        if reason:
+            self._drop(DropReason.MALFORMED, reason)
+            return False
+        self.last_stamp_ns = stamp_ns
+        if msg.motion_id != 0:
+            self.book.accept(msg.motion_id, "accepted by the controller (its first command arrived)")
+        return True

@@ -21,7 +21,7 @@ class LoopDiagnostics:
         self.mode = mode
         self._last = (time.monotonic(), 0, 0.0)
 
-    def report(self, core, loop, supervisor, stamp):
+    def report(self, core, loop, supervisor, stamp, drops=None):
         """The status now.
 
         Parameters
@@ -34,6 +34,8 @@ class LoopDiagnostics:
             The read-server process (None: served by the node).
         stamp : builtin_interfaces.msg.Time
             Header stamp.
+        drops : dexter_common.drops.DropCounter, optional
+            Received messages dropped, by topic and reason.
         """
         now, steps, cpu = time.monotonic(), core.steps, loop.cpu_s
         last_wall, last_steps, last_cpu = self._last
@@ -44,7 +46,8 @@ class LoopDiagnostics:
         restarts = supervisor.restarts if supervisor is not None else 0
         status = DiagnosticStatus(level=DiagnosticStatus.OK, name=self.name, message=f"{self.mode} mode",
                                   hardware_id="dexter-sim")
-        if stats.watchdog_trips or pacer.overruns or restarts:
+        dropped = drops.count() if drops is not None else 0
+        if stats.watchdog_trips or pacer.overruns or restarts or dropped:
             status.level = DiagnosticStatus.WARN
         values = {
             "sim_time_s": f"{core.time:.3f}",
@@ -60,6 +63,8 @@ class LoopDiagnostics:
             "read_server": f"process {supervisor.pid}" if supervisor is not None else "node",
             "read_server_restarts": str(restarts),
         }
+        if drops is not None:
+            values.update(drops.values())
         status.values = [KeyValue(key=k, value=v) for k, v in values.items()]
         report = DiagnosticArray(status=[status])
         report.header.stamp = stamp

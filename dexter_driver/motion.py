@@ -72,6 +72,12 @@ class MotionBook:
         with self._cv:
             return self._current.motion_id if self._current is not None else 0
 
+    def current(self):
+        """``(motion_id, request)`` of the pending or active motion, or None (request None until sent)."""
+        with self._cv:
+            record = self._current
+            return None if record is None else (record.motion_id, record.request)
+
     def wait_for_change(self, timeout):
         """Block the calling (loop) thread until the book changes or ``timeout`` s pass."""
         with self._cv:

@@ -13,7 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from dexter_common import topics
-from dexter_common.conversions import ns_to_stamp, transform_to_pose_msg
+from dexter_common.conversions import ns_to_stamp, stamp_to_ns, transform_to_pose_msg
+from dexter_common.drops import DropReason
 from dexter_interfaces.msg import MotionRequest
 from dexter_model.motion_state import ErrorCode, MotionState
 from dexter_model.pose import pose_to_transform
@@ -70,10 +71,12 @@ class MoveRunner:
         Wall s for planner and controller to accept a move.
     epoch_ns : int
         Offset of the stamps (0 in fast mode), ns.
+    drops : dexter_common.drops.DropCounter
+        Where dropped ``motion_status`` messages are counted.
     """
 
-    def __init__(self, node, core, book, response_timeout, epoch_ns):
-        self.node, self.core, self.book = node, core, book
+    def __init__(self, node, core, book, response_timeout, epoch_ns, drops):
+        self.node, self.core, self.book, self.drops = node, core, book, drops
         self.response_timeout = float(response_timeout)
         self.epoch_ns = int(epoch_ns)
         self.request_pub = node.create_publisher(MotionRequest, topics.MOTION_REQUEST, topics.RELIABLE)
@@ -119,8 +122,34 @@ class MoveRunner:
         return Outcome(True, f"motion {record.motion_id} accepted: {record.message}", ErrorCode.SUCCESSFUL,
                        record.motion_id)
 
+    def _plausible(self, msg):
+        """Reason to drop a ``motion_status`` message (a :class:`DropReason`, detail), or None.
+
+        A genuine status belongs to the running motion and is stamped between its request and the
+        newest measurement (planner and controller stamp with the request or with a joint state).
+        """
+        try:
+            MotionState(msg.state)
+            ErrorCode(msg.error_code)
+        except ValueError:
+            return DropReason.UNKNOWN_STATE, f"state {msg.state}, error code {msg.error_code}"
+        current = self.book.current()
+        if current is None or current[0] != msg.motion_id:
+            return DropReason.NOT_THE_RUNNING_MOTION, f"motion {msg.motion_id}"
+        stamp_ns = stamp_to_ns(msg.stamp)
+        request = current[1]
+        if request is not None and stamp_ns < stamp_to_ns(request.stamp):
+            return DropReason.STALE_STAMP, "older than the motion's request"
+        if stamp_ns > self.epoch_ns + self.core.measurement().stamp_ns:
+            return DropReason.FUTURE_STAMP, "newer than the newest measurement"
+        return None
+
     def on_status(self, msg):
         """A ``motion_status`` message: update the book; a motion that ended makes the core finish or hold."""
+        dropped = self._plausible(msg)
+        if dropped is not None:
+            self.drops.drop(topics.MOTION_STATUS, *dropped)
+            return
         record = self.book.update(msg)
         if record is None or not record.state.terminal:
             return

@@ -14,6 +14,7 @@ writes to shared memory every step: a read then never waits for the loop's
 share of the GIL. ``read_server:=node`` serves them from this node instead.
 """
 
+import math
 import sys
 import time
 
@@ -23,6 +24,7 @@ from rclpy.node import Node
 from std_srvs.srv import Trigger
 
 from dexter_common import topics
+from dexter_common.drops import DropCounter
 from dexter_common.parameters import declare_all, declare_config
 from dexter_common.runner import ros_remap_rules, run_node
 from dexter_interfaces.msg import MotionStatus
@@ -66,7 +68,8 @@ class DriverNode(Node):
         # Realtime stamps look like wall time; fast-mode stamps are sim time from 0 (published on /clock).
         self.epoch_ns = 0 if p.fast else time.time_ns()
         self.book = MotionBook()
-        self.moves = MoveRunner(self, self.core, self.book, p.response_timeout, self.epoch_ns)
+        self.drops = DropCounter()
+        self.moves = MoveRunner(self, self.core, self.book, p.response_timeout, self.epoch_ns, self.drops)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, topics.STREAM_DEPTH)
         self.diagnostics = LoopDiagnostics(f"{self.get_fully_qualified_name()}: servo loop", p.mode)
         # The move services await the motion's end: every callback shares a reentrant group so that
@@ -102,7 +105,8 @@ class DriverNode(Node):
         self.create_timer(0.02, self.moves.check_deadlines, callback_group=group)
         self.create_timer(1.0, self._publish_diagnostics, callback_group=group)
 
-        gate = CommandGate(self.core, self.book, self.epoch_ns,
+        gate = CommandGate(self.core, self.book, self.epoch_ns, self.drops, p.allow_direct_commands,
+                           math.radians(p.max_command_jump_deg),
                            lambda text: self.get_logger().warning(text, throttle_duration_sec=1.0))
         self.loop = ServoLoop(self, self.core, self.book, gate, p, self.epoch_ns, self._share)
         self.loop.start()
@@ -150,7 +154,8 @@ class DriverNode(Node):
 
     def _publish_diagnostics(self):
         stamp = self.get_clock().now().to_msg()
-        self.diagnostics_pub.publish(self.diagnostics.report(self.core, self.loop, self.read_supervisor, stamp))
+        self.diagnostics_pub.publish(self.diagnostics.report(self.core, self.loop, self.read_supervisor, stamp,
+                                                             self.drops))
 
     def close(self):
         """Stop the loop thread and the read server, and release the simulation."""

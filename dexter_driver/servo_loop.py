@@ -132,8 +132,8 @@ class ServoLoop:
         while self._running and self.book.has_pending() and time.monotonic() < give_up:
             self.book.wait_for_change(0.01)
             self._take_commands()
-        if not self.book.lockstep_active() or self.core.braking:
-            return  # no motion, or its commands are lost: the core brakes on its own
+        if not self.book.lockstep_active() or self.core.watchdog_tripped:
+            return  # no motion, or its commands are lost: the core brakes to a stop on its own
         # The controller answers this state (the first one at or after the request when a motion starts).
         wanted = self.epoch_ns + m.stamp_ns
         deadline = time.monotonic() + self.settings.lockstep_timeout
@@ -150,7 +150,9 @@ class ServoLoop:
             self._running = False  # shutting down: the publishers are gone
             return
         msg = self._state_msg
-        stamp = ns_to_stamp(self.epoch_ns + m.stamp_ns, msg.header.stamp)
+        stamp_ns = self.epoch_ns + m.stamp_ns
+        stamp = ns_to_stamp(stamp_ns, msg.header.stamp)
+        self.gate.latest_state_ns = stamp_ns
         position, velocity, effort = m.values
         msg.position = array.array("d", position)
         msg.velocity = array.array("d", velocity)

@@ -51,6 +51,14 @@ class DriverSettings(SettingsBase):
         "who answers read_arm_q / read_arm_c: process = a helper process reading the encoder values from shared "
         "memory (never competes with the servo loop; Linux), node = this node itself",
         default=ReadServerKind.PROCESS.value, choices=tuple(k.value for k in ReadServerKind))
+    allow_direct_commands: bool = setting(
+        "accept joint_command messages of motion id 0 (direct servo references, e.g. for servo tuning) while "
+        "no motion runs; off by default, since any process on the DDS domain could otherwise drive the arm",
+        default=False)
+    max_command_jump_deg: float = setting(
+        "largest distance of a motion command's first sample from the measured position; a command further "
+        "off is dropped (the controller aborts a motion at its 2 deg path tolerance), deg",
+        default=5.0, low=0.1, high=90.0)
     max_catch_up_steps: int = setting("realtime mode: largest backlog of periods caught up after a stall",
                                       default=50, low=1, high=100000)
 

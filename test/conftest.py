@@ -1,4 +1,5 @@
-"""Test session set-up: the Dexter plugin (private loopback domain, rclpy fixtures, joint_states invariants),
+"""Test session set-up: the Dexter plugin (private DDS domain with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST,
+rclpy fixtures, joint_states invariants),
 and the lone driver that test modules share among their tests.
 
 The plugin is imported rather than listed in ``pytest_plugins``, which pytest refuses in a conftest below
@@ -22,7 +23,7 @@ def driver(ros):
     """The driver alone, one per module; a low idle real-time factor so that a client receives every state."""
     from dexter_testing.processes import NodeProcess
 
-    node = NodeProcess("dexter_driver", {"mode": "fast", "fast_idle_rtf": 2.0})
+    node = NodeProcess("dexter_driver", {"mode": "fast", "fast_idle_rtf": 2.0, "allow_direct_commands": True})
     yield node
     assert node.stop() == 0, node.output()
 

@@ -1,0 +1,48 @@
+"""The controller's checks of what it receives: requests start where the arm was; a new driver is noticed."""
+
+import numpy as np
+
+from dexter_control.plausibility import StateHistory
+
+MS = 1_000_000
+
+
+def history():
+    return StateHistory(span_ns=2000 * MS, tolerance=np.radians(0.05), max_velocity=np.full(2, 1.0),
+                        driver_gap_ns=1000 * MS)
+
+
+def test_a_request_starting_at_a_recent_state_is_consistent():
+    h = history()
+    for k in range(10):
+        h.add(4 * k * MS, [0.001 * k, 0.5])
+    assert h.mismatch(20 * MS, [0.005, 0.5]) == ""
+    assert h.mismatch(22 * MS, [0.005 + 0.0015, 0.5]) == ""  # between two states, within max speed
+
+
+def test_a_made_up_request_is_refused_with_the_joint_named():
+    h = history()
+    h.add(0, [0.0, 0.5])
+    assert "J1 is" in h.mismatch(0, [0.0, 0.6])
+    assert "finite" in h.mismatch(0, [np.nan, 0.5])
+    assert "finite" in h.mismatch(0, [0.0])
+    assert "after the recent" in h.mismatch(5000 * MS, [0.0, 0.5])
+
+
+def test_a_request_newer_than_every_state_waits_for_the_next_state():
+    h = history()
+    assert history().mismatch(0, [0.0, 0.5]) is None
+    h.add(0, [0.0, 0.5])
+    assert h.mismatch(3 * MS, [0.0, 0.5]) is None
+    h.add(4 * MS, [0.0, 0.5])
+    assert h.mismatch(3 * MS, [0.0, 0.5]) == ""
+
+
+def test_time_going_back_or_a_long_gap_starts_a_new_driver():
+    h = history()
+    assert not h.add(10 * MS, [0.0, 0.0])
+    assert not h.add(14 * MS, [0.0, 0.0])
+    assert h.add(0, [0.0, 0.0])  # a restarted driver in fast mode
+    assert not h.add(4 * MS, [0.0, 0.0])
+    assert h.add(4 * MS + 1500 * MS, [0.0, 0.0])  # 1.5 s without a state
+    assert h.mismatch(0, [0.0, 0.0]) == "stamped before the recent joint_states"
