@@ -1,0 +1,389 @@
+"""Elastic, coupled transmissions of the Dexter: motors, reducers, cables or gears, friction.
+
+Spong's elastic-joint model with the cable coupling ``C`` (see :mod:`.coupling`).
+Per transmission ``i`` the state is the *transmission angle* ``phi_i``: the
+motor shaft angle ``theta_i`` divided by the reduction ``k_i`` (rad, joint
+side), and its rate ``omega_i``. Everything below is expressed on the joint
+side of the reducer (N m, rad, kg m^2), the motor-shaft data of the
+configuration being reflected through it: inertia ``B = k^2 J_m``, viscous
+friction ``Fv = k^2 b_m``, Coulomb friction ``fc = k tau_cm``.
+
+Equations (``q`` the true link angles, PyBullet's state)::
+
+    stretch      delta   = phi - C q                                rad
+    cable torque tau_s   = K delta + D (omega - C qd)                N m
+    links        M(q) qdd + c(q, qd) + g(q) = C^T tau_s - F_dahl    (PyBullet)
+    motors       B omegad = u - tau_s - Fv omega - fc sgn(omega)
+    servo        u = C^-T tau_pid, |u_i| <= effort limit_i          (motor torques for the joint torques)
+    encoders     theta = k phi, read as q_enc = C^-1 phi            (what the driver reports)
+
+Signs: ``phi``, ``q``, ``tau`` positive about each joint's z axis; a positive
+stretch pulls the link forward (positive link torque) and the motor back.
+
+Integration at the control period ``h`` is symplectic (semi-implicit) Euler of
+the whole motor + link system: the cable torque is evaluated once per step at
+the positions and velocities of the step's start and applied over the step to
+both sides; PyBullet advances the links by semi-implicit Euler and this model
+the motors, velocity first and position with the new velocity::
+
+    omega' = (B omega + h (u - tau_s)) / (B + h Fv)      viscous friction implicit
+    omega' -> 0 if |omega'| <= h fc / (B + h Fv), else omega' - sgn(omega') h fc / (B + h Fv)
+    phi'   = phi + h omega'
+
+Coulomb friction enters as an impulse bounded by what would stop the motor
+(stick without chatter). Undamped, the scheme keeps a modified energy exactly
+and the true energy within ``O(h w)`` of it (no drift), for ``h w < 2`` on the
+highest mode ``w``; it rings at ``(2/h) asin(h w / 2)``, 0.7 % fast at
+``h w = 0.4`` and 13 % at ``h w = 1.5``, the largest :func:`check_step` accepts
+(a margin of 25 % to the stability limit).
+"""
+
+import enum
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+from .coupling import Coupling
+from .friction import DahlFriction
+
+MAX_STEP_OMEGA = 1.5  # largest h * w accepted; symplectic Euler is stable below 2
+
+
+class DriveKind(enum.Enum):
+    """How a joint is driven (seed 001)."""
+
+    GEAR = "gear"    # motor and gearbox on the joint axis (J0, J1)
+    CABLE = "cable"  # DC motor on link 1, steel cables over pulleys (J2..J7)
+
+
+class TransmissionConfigError(ValueError):
+    """The ``transmission`` section of the configuration is missing a key or holds a bad value."""
+
+
+@dataclass(frozen=True)
+class TransmissionParameters:
+    """Per-joint transmission data, shape (n,) arrays; motor data at the motor shaft as configured.
+
+    Attributes
+    ----------
+    kind : tuple of DriveKind
+    reduction : numpy.ndarray
+        ``k``, motor turns per joint turn.
+    stiffness : numpy.ndarray
+        ``K``, N m / rad on the joint side of the transmission (per rad of ``phi - C q``).
+    damping : numpy.ndarray
+        ``D``, N m s / rad, joint side.
+    motor_inertia : numpy.ndarray
+        ``J_m``, rotor and reducer input inertia, kg m^2 at the motor shaft.
+    motor_viscous : numpy.ndarray
+        ``b_m``, N m s / rad at the motor shaft.
+    motor_coulomb : numpy.ndarray
+        ``tau_cm``, N m at the motor shaft.
+    link_coulomb : numpy.ndarray
+        Dahl ``Fc`` of the joint bearings and pulleys, N m on the link.
+    dahl_stiffness : numpy.ndarray
+        Dahl rest stiffness ``sigma``, N m / rad on the link.
+    torque_limit : numpy.ndarray
+        Largest motor torque, N m reflected to the joint side.
+    """
+
+    kind: tuple
+    reduction: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+    motor_inertia: np.ndarray
+    motor_viscous: np.ndarray
+    motor_coulomb: np.ndarray
+    link_coulomb: np.ndarray
+    dahl_stiffness: np.ndarray
+    torque_limit: np.ndarray
+
+    @property
+    def reflected_inertia(self):
+        """``B = k^2 J_m``, kg m^2 on the joint side."""
+        return self.reduction ** 2 * self.motor_inertia
+
+    @property
+    def reflected_viscous(self):
+        """``Fv = k^2 b_m``, N m s / rad on the joint side."""
+        return self.reduction ** 2 * self.motor_viscous
+
+    @property
+    def reflected_coulomb(self):
+        """``fc = k tau_cm``, N m on the joint side."""
+        return self.reduction * self.motor_coulomb
+
+
+# key in the configuration -> (attribute, unit, strictly positive)
+_KEYS = (
+    ("stiffness_nm_per_rad", "stiffness", "N m/rad", True),
+    ("damping_nm_s_per_rad", "damping", "N m s/rad", False),
+    ("motor_inertia_kgm2", "motor_inertia", "kg m^2", True),
+    ("motor_viscous_nm_s_per_rad", "motor_viscous", "N m s/rad", False),
+    ("motor_coulomb_nm", "motor_coulomb", "N m", False),
+    ("link_coulomb_nm", "link_coulomb", "N m", False),
+    ("dahl_stiffness_nm_per_rad", "dahl_stiffness", "N m/rad", True),
+)
+
+
+def _joint_value(entry, name, key, unit, positive):
+    where = f"transmission.joints.{name}.{key}"
+    if key not in entry:
+        raise TransmissionConfigError(f"{where} is missing ({unit})")
+    value = entry[key]
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise TransmissionConfigError(f"{where} must be a finite number in {unit}, got {value!r}")
+    if positive and not value > 0.0:
+        raise TransmissionConfigError(f"{where} must be > 0 {unit}, got {value}")
+    if not positive and value < 0.0:
+        raise TransmissionConfigError(f"{where} must be >= 0 {unit}, got {value}")
+    return float(value)
+
+
+def parameters_from_config(config):
+    """Transmission parameters and coupling from a full robot configuration.
+
+    Reads ``transmission`` (per-joint data, routing), ``encoders.reduction_ratio``
+    (``k``) and ``limits.max_effort_nm`` (motor torque limit at the joint).
+
+    Returns
+    -------
+    tuple
+        ``(TransmissionParameters, Coupling)``.
+
+    Raises
+    ------
+    TransmissionConfigError
+        Naming the key, the value and the limit it breaks.
+    """
+    names = [j["name"] for j in config["joints"]]
+    n = len(names)
+    section = config.get("transmission")
+    if not isinstance(section, dict):
+        raise TransmissionConfigError("configuration lacks the 'transmission' section")
+    joints = section.get("joints")
+    if not isinstance(joints, dict):
+        raise TransmissionConfigError("transmission.joints must map every joint name to its data")
+    unknown = sorted(set(joints) - set(names))
+    if unknown:
+        raise TransmissionConfigError(f"transmission.joints: unknown joints {unknown} (joints: {', '.join(names)})")
+    values = {attr: [] for _, attr, _, _ in _KEYS}
+    kinds = []
+    for name in names:
+        if name not in joints:
+            raise TransmissionConfigError(f"transmission.joints.{name} is missing")
+        entry = joints[name]
+        drive = entry.get("drive")
+        try:
+            kinds.append(DriveKind(drive))
+        except ValueError:
+            raise TransmissionConfigError(f"transmission.joints.{name}.drive must be one of "
+                                          f"{[k.value for k in DriveKind]}, got {drive!r}") from None
+        for key, attr, unit, positive in _KEYS:
+            values[attr].append(_joint_value(entry, name, key, unit, positive))
+    reduction = np.asarray(config["encoders"]["reduction_ratio"], dtype=float)
+    effort = np.asarray(config["limits"]["max_effort_nm"], dtype=float)
+    if reduction.shape != (n,) or not np.all(reduction > 0):
+        raise TransmissionConfigError(f"encoders.reduction_ratio needs {n} values > 0, got {reduction.tolist()}")
+    if effort.shape != (n,) or not np.all(effort > 0):
+        raise TransmissionConfigError(f"limits.max_effort_nm needs {n} values > 0 N m, got {effort.tolist()}")
+    params = TransmissionParameters(kind=tuple(kinds), reduction=reduction, torque_limit=effort,
+                                    **{attr: np.array(v) for attr, v in values.items()})
+    cables = {name for name, kind in zip(names, kinds) if kind is DriveKind.CABLE}
+    try:
+        coupling = Coupling.from_routing(section.get("routing"), names, cables)
+    except ValueError as error:
+        raise TransmissionConfigError(str(error)) from None
+    return params, coupling
+
+
+def check_step(params, period, link_inertia=None, names=None):
+    """Refuse a control period too long for the stiffest transmission.
+
+    Per transmission the estimate ``w = sqrt(K (1/B + 1/J))`` (motor against
+    link, ``J`` the link inertia seen by the transmission; motor alone when
+    ``link_inertia`` is not given) must satisfy ``h w <= 1.5``. The coupled
+    modes of the whole arm can lie higher than these per-transmission
+    estimates: :func:`.compliance.modal_frequencies` gives them for a pose.
+
+    Raises
+    ------
+    TransmissionConfigError
+        Naming the joint, its ``h w`` and the limit.
+    """
+    inverse = 1.0 / params.reflected_inertia
+    if link_inertia is not None:
+        inverse = inverse + 1.0 / np.asarray(link_inertia, dtype=float)
+    omega = np.sqrt(params.stiffness * inverse)
+    worst = int(np.argmax(omega))
+    if period * omega[worst] > MAX_STEP_OMEGA:
+        name = names[worst] if names is not None else f"joint {worst}"
+        raise TransmissionConfigError(
+            f"transmission.joints.{name}.stiffness_nm_per_rad = {params.stiffness[worst]:g}: its mode at "
+            f"{omega[worst]:.0f} rad/s needs a control period <= {MAX_STEP_OMEGA / omega[worst] * 1e3:.3f} ms "
+            f"(h w <= {MAX_STEP_OMEGA}), the period is {period * 1e3:.3f} ms")
+    return omega
+
+
+class TransmissionModel:
+    """Motor-side state of all transmissions, advanced one control period per :meth:`step`.
+
+    The per-step path works on lists of floats (eight joints: several times
+    cheaper than numpy).
+
+    Parameters
+    ----------
+    params : TransmissionParameters
+    coupling : Coupling
+    period : float
+        Control period ``h``, s.
+    """
+
+    def __init__(self, params, coupling, period):
+        self.params = params
+        self.coupling = coupling
+        self.n = coupling.n
+        self.period = h = float(period)
+        B, Fv, fc = params.reflected_inertia, params.reflected_viscous, params.reflected_coulomb
+        denominator = B + h * Fv
+        # Per transmission: (K, D, B, u limit, 1 / (B + h Fv), Coulomb impulse in velocity).
+        self._constants = list(zip(params.stiffness.tolist(), params.damping.tolist(), B.tolist(),
+                                   params.torque_limit.tolist(), (1.0 / denominator).tolist(),
+                                   (h * fc / denominator).tolist()))
+        self.friction = DahlFriction(params.link_coulomb, params.dahl_stiffness)
+        self._coupled = not coupling.identity
+        self.reset([0.0] * self.n)
+
+    @classmethod
+    def from_config(cls, config, period, link_inertia=None):
+        """The model of a robot configuration at control period ``period`` (s).
+
+        Parameters
+        ----------
+        config : dict
+            Full robot configuration (``transmission``, ``encoders``, ``limits``, ``joints``).
+        period : float
+            Control period, s.
+        link_inertia : array_like, optional
+            Smallest link inertia seen by each transmission, kg m^2, for the step check
+            (see :func:`check_step`); the motors alone are checked without it.
+
+        Raises
+        ------
+        TransmissionConfigError
+            A missing key, a value out of its range or a period too long (named, with the limit).
+        """
+        if not (isinstance(period, (int, float)) and math.isfinite(period) and period > 0.0):
+            raise TransmissionConfigError(f"control period must be a finite number > 0 s, got {period!r}")
+        params, coupling = parameters_from_config(config)
+        check_step(params, period, link_inertia, [j["name"] for j in config["joints"]])
+        return cls(params, coupling, period)
+
+    # --- state -------------------------------------------------------------------
+
+    def reset(self, q, qd=None, link_load=None):
+        """Place the transmissions on links at ``q`` (rad) moving at ``qd`` (rad/s, default 0).
+
+        ``link_load`` (N m per joint, e.g. the gravity torque at ``q``) is held by
+        stretched cables, ``delta = K^-1 C^-T load``, so that the links start in
+        equilibrium; the friction starts unloaded.
+        """
+        q = [float(v) for v in q]
+        qd = [0.0] * self.n if qd is None else [float(v) for v in qd]
+        phi = self.coupling.apply(q)
+        if link_load is not None:
+            tension = self.coupling.solve_transpose([float(v) for v in link_load])
+            phi = [p + t / k for p, t, k in zip(phi, tension, self.params.stiffness.tolist())]
+        self._phi = phi
+        self._omega = self.coupling.apply(qd)
+        self._cable = [0.0] * self.n
+        self._motor_torque = [0.0] * self.n
+        self.friction.reset(q)
+
+    @property
+    def phi(self):
+        """Transmission angles ``theta / k``, rad (a copy)."""
+        return list(self._phi)
+
+    @property
+    def omega(self):
+        """Transmission angle rates, rad/s (a copy)."""
+        return list(self._omega)
+
+    @property
+    def motor_angle(self):
+        """Motor shaft angles ``theta = k phi``, rad."""
+        return (np.asarray(self._phi) * self.params.reduction).tolist()
+
+    @property
+    def cable_torque(self):
+        """Cable (or gear) torques ``tau_s`` of the last step, N m (a copy)."""
+        return list(self._cable)
+
+    @property
+    def motor_torque(self):
+        """Motor torques ``u`` of the last step after saturation, N m on the joint side (a copy)."""
+        return list(self._motor_torque)
+
+    def joint_reading(self, phi=None):
+        """Joint angles ``C^-1 phi`` the encoders stand for (default: the current ``phi``), rad."""
+        return self.coupling.solve(self._phi if phi is None else phi)
+
+    def stretch(self, q):
+        """Cable stretch ``phi - C q`` at link angles ``q``, rad."""
+        return [p - s for p, s in zip(self._phi, self.coupling.apply(q))]
+
+    def stored_energy(self, q):
+        """Motor kinetic plus cable potential energy at link angles ``q``, J (the link side is PyBullet's)."""
+        B = self.params.reflected_inertia
+        K = self.params.stiffness
+        delta = np.asarray(self.stretch(q))
+        return float(0.5 * np.sum(B * np.square(self._omega)) + 0.5 * np.sum(K * delta * delta))
+
+    # --- servo path --------------------------------------------------------------------
+
+    def step(self, torque, q, qd):
+        """Advance the motors by one period under the servo's joint torques.
+
+        Parameters
+        ----------
+        torque : sequence of float
+            Joint torques asked by the servo (PID output), N m.
+        q, qd : sequence of float
+            True link angles (rad) and rates (rad/s) at the start of the step.
+
+        Returns
+        -------
+        list of float
+            Link torques to apply over the step, N m: ``C^T tau_s - F_dahl``.
+        """
+        coupling = self.coupling
+        if self._coupled:
+            u = coupling.solve_transpose(torque)
+            s = coupling.apply(q)
+            sd = coupling.apply(qd)
+        else:
+            u, s, sd = torque, q, qd
+        h = self.period
+        phi, omega = self._phi, self._omega
+        cable, applied = [], []
+        for i, (ui, si, sdi, p, w, (K, D, B, limit, inverse, impulse)) in enumerate(
+                zip(u, s, sd, phi, omega, self._constants)):
+            ui = limit if ui > limit else (-limit if ui < -limit else ui)
+            ts = K * (p - si) + D * (w - sdi)
+            w = (B * w + h * (ui - ts)) * inverse
+            if w > impulse:
+                w -= impulse
+            elif w < -impulse:
+                w += impulse
+            else:
+                w = 0.0
+            omega[i] = w
+            phi[i] = p + h * w
+            cable.append(ts)
+            applied.append(ui)
+        self._cable, self._motor_torque = cable, applied
+        friction = self.friction.update(q)
+        link = coupling.apply_transpose(cable) if self._coupled else cable
+        return [t - f for t, f in zip(link, friction)]
