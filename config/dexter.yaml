@@ -50,6 +50,99 @@ links:
   - {mass_kg: 0.5,  com_mm: [0.0, 0.0, 0.0],      inertia_kgm2: [0.00018, 0.00018, 0.00018, 0.0, 0.0, 0.0], radius_mm: 30.0}
   - {mass_kg: 1.0,  com_mm: [-50.0, 0.0, 0.0],    inertia_kgm2: [0.00045, 0.00106, 0.00106, 0.0, 0.0, 0.0], radius_mm: 30.0}
 
+# Transmissions (the `cable` model of the driver; `rigid` ignores this section).
+# Spong's elastic joints with the cable coupling: theta = k (C q + delta), theta the
+# motor shaft angle, k = encoders.reduction_ratio, q the link angle, delta the stretch;
+# the encoders read theta and the driver reports q_enc = C^-1 theta / k. The seed gives
+# no transmission data: every value below is an assumption, with its reason.
+#  drive: gear (motor and gearbox on the axis: J0, J1) or cable (DC motor on link 1,
+#    steel cables over pulleys: J2..J7), seed 001.
+#  stiffness_nm_per_rad K, joint side (per rad of phi - C q, phi = theta / k).
+#    Gear: order of a strain-wave or planetary reducer of this size, 1e4..1e5 N m/rad;
+#    J1's is held at 2e4 because its link inertia falls to 0.11 kg m^2 (arm stretched
+#    along its axis), which keeps its mode near 110 Hz.
+#    Cable: a pretensioned pull-pull loop, K = 2 (E A / L) r^2, steel rope 7x19 with
+#    E A = 0.5 (pi d^2 / 4) 100 GPa (fill factor 0.5, rope modulus 100 GPa), cable
+#    length L from the motors on link 1, pulley radius r (per-joint comment: d, r, L).
+#    The wrist (J5..J7) is as stiff as its pulleys allow: through the coupling J7 sees
+#    1/(1/K6 + 1/K7), and the 2 kg payload 100 mm off its axis must not turn it by more
+#    than a few mrad.
+#    Sag of the 2 kg payload with the arm stretched horizontally (q = [0, 90, 0, 0, 0,
+#    0, 0, 0] deg: pitch axes J2, J4, J6 horizontal, payload above the J7 axis):
+#    J (C^T K C)^-1 J^T F = (-0.67, -0.07, -1.71) mm, |dx| = 1.83 mm; expected in the
+#    simulation within 1.5..2.5 mm (the payload's gravity stiffness on the wrist rolls
+#    adds 2 % to the first-order figure). Links and payload together: 4.8 mm.
+#    Highest mode (a wrist mode of the links alone, at poses where J5..J7 counter-rotate
+#    with little inertia): 180 Hz, h w = 1.12 at 1 kHz (symplectic Euler is stable
+#    below 2; the ringing modes of the arm lie under 60 Hz, h w < 0.4).
+#  damping_nm_s_per_rad D: damping ratio 0.05 of each transmission's mode at home
+#    (link against motor, reduced inertia), typical of steel cables over pulleys.
+#  motor_inertia_kgm2 J_m (rotor + first gear stage, at the motor shaft): brushed DC
+#    motors of about 50-60 mm (J0..J2), 35-40 mm (J3, J4) and 25-30 mm (J5..J7). At
+#    high frequency the servo, which closes on the motor, sees the rotor alone: each
+#    k^2 J_m [0.82 0.46 0.25 0.06 0.077 0.0115 0.015 0.0138] kg m^2 keeps
+#    h kd / (k^2 J_m) <= 0.3 with the payload gains of driver.pid, far inside the
+#    discrete stability limit; at low frequency the servo sees link + rotor, 1.0..3.7
+#    times the design inertia B of driver.pid (stable up to 9x).
+#  motor_coulomb_nm tau_cm and motor_viscous_nm_s_per_rad b_m at the motor shaft:
+#    no-load losses of such motors with their gearheads: Coulomb about 1 % of the
+#    peak torque max_effort_nm / k, viscous 1e-6..5e-6 N m s/rad (reflected to the
+#    joint: k tau_cm and k^2 b_m). The servo's integral removes them at rest; small
+#    vibrations do not break them loose, so the links ring against stuck motors.
+#  link_coulomb_nm Fc and dahl_stiffness_nm_per_rad sigma: Dahl friction of the joint
+#    bearings and idler pulleys (seed 004: transmissions bring dead zones, friction and
+#    elasticity). Fc sets the repeatability: the link rests anywhere in the band
+#    (C^T K C)^-1 Fc around the spring's equilibrium. Calibrated at home, where a
+#    newton-metre at each joint moves the tip by [0.02 0.03 0.07 0.12 0.24 0.32 0.62
+#    0.75] mm, so that the band spans +-0.54 mm (spec +-1 mm; a 20-approach spread of
+#    0.2..1.0 mm). sigma = K / 20: the presliding spring adds under 3 % to a ringing
+#    frequency.
+transmission:
+  joints:
+    J0: {drive: gear,  stiffness_nm_per_rad: 40000.0, damping_nm_s_per_rad: 17.0, motor_inertia_kgm2: 3.2e-5, motor_viscous_nm_s_per_rad: 5.0e-6, motor_coulomb_nm: 0.010, link_coulomb_nm: 3.5,  dahl_stiffness_nm_per_rad: 2000.0}
+    J1: {drive: gear,  stiffness_nm_per_rad: 20000.0, damping_nm_s_per_rad: 8.4,  motor_inertia_kgm2: 1.8e-5, motor_viscous_nm_s_per_rad: 5.0e-6, motor_coulomb_nm: 0.008, link_coulomb_nm: 3.5,  dahl_stiffness_nm_per_rad: 1000.0}
+    J2: {drive: cable, stiffness_nm_per_rad: 5000.0,  damping_nm_s_per_rad: 3.1,  motor_inertia_kgm2: 2.5e-5, motor_viscous_nm_s_per_rad: 5.0e-6, motor_coulomb_nm: 0.006, link_coulomb_nm: 1.7,  dahl_stiffness_nm_per_rad: 250.0}   # d 3 mm, r 50 mm, L 0.35 m
+    J3: {drive: cable, stiffness_nm_per_rad: 1000.0,  damping_nm_s_per_rad: 0.49, motor_inertia_kgm2: 6.0e-6, motor_viscous_nm_s_per_rad: 2.0e-6, motor_coulomb_nm: 0.004, link_coulomb_nm: 0.8,  dahl_stiffness_nm_per_rad: 50.0}    # d 2 mm, r 35 mm, L 0.4 m
+    J4: {drive: cable, stiffness_nm_per_rad: 1000.0,  damping_nm_s_per_rad: 0.70, motor_inertia_kgm2: 1.2e-5, motor_viscous_nm_s_per_rad: 2.0e-6, motor_coulomb_nm: 0.003, link_coulomb_nm: 0.7,  dahl_stiffness_nm_per_rad: 50.0}    # d 2.5 mm, r 40 mm, L 0.8 m
+    J5: {drive: cable, stiffness_nm_per_rad: 300.0,   damping_nm_s_per_rad: 0.079, motor_inertia_kgm2: 1.8e-6, motor_viscous_nm_s_per_rad: 1.0e-6, motor_coulomb_nm: 0.002, link_coulomb_nm: 0.3,  dahl_stiffness_nm_per_rad: 15.0}   # d 2 mm, r 30 mm, L 0.9 m
+    J6: {drive: cable, stiffness_nm_per_rad: 300.0,   damping_nm_s_per_rad: 0.12, motor_inertia_kgm2: 6.0e-6, motor_viscous_nm_s_per_rad: 1.0e-6, motor_coulomb_nm: 0.001, link_coulomb_nm: 0.2,  dahl_stiffness_nm_per_rad: 15.0}    # d 2 mm, r 32 mm, L 1.1 m
+    J7: {drive: cable, stiffness_nm_per_rad: 300.0,   damping_nm_s_per_rad: 0.092, motor_inertia_kgm2: 5.5e-6, motor_viscous_nm_s_per_rad: 1.0e-6, motor_coulomb_nm: 0.001, link_coulomb_nm: 0.15, dahl_stiffness_nm_per_rad: 15.0}   # d 2 mm, r 33 mm, L 1.15 m
+  # Which idlers each cable wraps on its way from link 1: the entries +1 of C (an open
+  # loop over an idler of the same radius as its joint pulley; -1 would be a figure of
+  # eight). Assumed: idlers on the pitch joints J2, J4, J6 (axes across the arm); the
+  # cables pass the roll joints J1, J3, J5 along their axes (hollow shafts), where a
+  # rotation only twists the pair and leaves the lengths unchanged to first order.
+  # Hence C^-1 has -1 under J2 on J3 and J4 and under J4 on J5 and J6, under J6 on J7:
+  # turning the J2 motor alone turns J2, and J3 and J4 back by the same angle.
+  routing:
+    J3: {J2: 1}
+    J4: {J2: 1}
+    J5: {J2: 1, J4: 1}
+    J6: {J2: 1, J4: 1}
+    J7: {J2: 1, J4: 1, J6: 1}
+  # Servo gains of the cable model. Its PID closes on the motor encoders, so it drives
+  # the rotors and, through the cables, the links: the gains of driver.pid (designed
+  # for rigid links) leave the motor stiction of the wrist unbroken for seconds (stick-
+  # slip, encoders off by up to 140 arcsec) and damp the cable modes into a blur. Same
+  # rule as driver.pid, a triple pole p on the inertia B moved at low frequency, link +
+  # rotors at home: B = M_jj(home) + (C^T k^2 J_m C)_jj; Kp = 3 p^2 B, Kd = 3 p B,
+  # Ki = p^3 B, setpoint weight 0.5, integral limits as driver.pid. p is the smaller of
+  # 3x the rigid design pole and the pole at which h Kd (payload scale included) reaches
+  # 0.8 B_hf, B_hf = 1 / (C^-1 (k^2 J_m)^-1 C^-T)_jj the least rotor inertia the joint's
+  # servo can meet. The prototype loop stayed stable at 2.5x these gains, with and
+  # without payload.
+  pid:
+    J0: {kp_nm_per_rad: 14776.0, ki_nm_per_rad_s: 132990.0, kd_nm_s_per_rad: 547.3, setpoint_weight: 0.5, integral_limit_nm: 100.0}  # p 27, B 6.756
+    J1: {kp_nm_per_rad: 13328.0, ki_nm_per_rad_s: 208810.0, kd_nm_s_per_rad: 283.6, setpoint_weight: 0.5, integral_limit_nm: 100.0}  # p 47, B 2.011
+    J2: {kp_nm_per_rad: 5997.7,  ki_nm_per_rad_s: 75970.0,  kd_nm_s_per_rad: 157.8, setpoint_weight: 0.5, integral_limit_nm: 50.0}   # p 38, B 1.385
+    J3: {kp_nm_per_rad: 2417.9,  ki_nm_per_rad_s: 72536.0,  kd_nm_s_per_rad: 26.87, setpoint_weight: 0.5, integral_limit_nm: 30.0}   # p 90, B 0.0995
+    J4: {kp_nm_per_rad: 1421.6,  ki_nm_per_rad_s: 21323.0,  kd_nm_s_per_rad: 31.59, setpoint_weight: 0.5, integral_limit_nm: 15.0}   # p 45, B 0.234
+    J5: {kp_nm_per_rad: 340.2,   ki_nm_per_rad_s: 10206.0,  kd_nm_s_per_rad: 3.78,  setpoint_weight: 0.5, integral_limit_nm: 10.0}   # p 90, B 0.014
+    J6: {kp_nm_per_rad: 305.76,  ki_nm_per_rad_s: 5707.5,   kd_nm_s_per_rad: 5.46,  setpoint_weight: 0.5, integral_limit_nm: 5.0}    # p 56, B 0.0325
+    J7: {kp_nm_per_rad: 124.61,  ki_nm_per_rad_s: 2035.3,   kd_nm_s_per_rad: 2.543, setpoint_weight: 0.5, integral_limit_nm: 5.0}    # p 49, B 0.0173
+  # With the payload: B with / B without it, per joint (as driver.payload_gain_scale).
+  payload_gain_scale: [1.17, 1.29, 1.24, 1.34, 1.46, 2.05, 1.81, 2.23]
+
 # Optional payload at the end effector (driver parameter `payload`, off by default).
 payload:
   mass_kg: 2.0
