@@ -74,16 +74,15 @@ links:
 #    adds 2 % to the first-order figure). Links and payload together: 4.8 mm.
 #    Highest mode (a wrist mode of the links alone, at poses where J5..J7 counter-rotate
 #    with little inertia): 180 Hz, h w = 1.12 at 1 kHz (symplectic Euler is stable
-#    below 2; the ringing modes of the arm lie under 60 Hz, h w < 0.4).
+#    below 2). The coupled modes at home span 9.5..92 Hz (h w <= 0.58); the tip rings
+#    at the lowest ones, near 10 Hz, after a stop.
 #  damping_nm_s_per_rad D: damping ratio 0.05 of each transmission's mode at home
 #    (link against motor, reduced inertia), typical of steel cables over pulleys.
-#  motor_inertia_kgm2 J_m (rotor + first gear stage, at the motor shaft): brushed DC
-#    motors of about 50-60 mm (J0..J2), 35-40 mm (J3, J4) and 25-30 mm (J5..J7). At
-#    high frequency the servo, which closes on the motor, sees the rotor alone: each
-#    k^2 J_m [0.82 0.46 0.25 0.06 0.077 0.0115 0.015 0.0138] kg m^2 keeps
-#    h kd / (k^2 J_m) <= 0.3 with the payload gains of driver.pid, far inside the
-#    discrete stability limit; at low frequency the servo sees link + rotor, 1.0..3.7
-#    times the design inertia B of driver.pid (stable up to 9x).
+#  motor_inertia_kgm2 J_m (rotor + first gear stage, at the motor shaft): the order of
+#    brushed DC motors able to give max_effort_nm / k, about 50-60 mm (J0..J2), 35-40
+#    mm (J3, J4) and 25-30 mm (J5..J7). Reflected, k^2 J_m = [0.82 0.46 0.25 0.06
+#    0.077 0.0115 0.015 0.0138] kg m^2: what the servo, which closes on the motors,
+#    meets at high frequency (the gains below are designed against it).
 #  motor_coulomb_nm tau_cm and motor_viscous_nm_s_per_rad b_m at the motor shaft:
 #    no-load losses of such motors with their gearheads: Coulomb about 1 % of the
 #    peak torque max_effort_nm / k, viscous 1e-6..5e-6 N m s/rad (reflected to the
@@ -95,8 +94,8 @@ links:
 #    (C^T K C)^-1 Fc around the spring's equilibrium. Calibrated at home, where a
 #    newton-metre at each joint moves the tip by [0.02 0.03 0.07 0.12 0.24 0.32 0.62
 #    0.75] mm, so that the band spans +-0.54 mm (spec +-1 mm; a 20-approach spread of
-#    0.2..1.0 mm). sigma = K / 20: the presliding spring adds under 3 % to a ringing
-#    frequency.
+#    0.2..1.0 mm). sigma = K / 20: the presliding spring adds at most
+#    sqrt(1 + 1/20) - 1 = 2.5 % to a ringing frequency.
 transmission:
   joints:
     J0: {drive: gear,  stiffness_nm_per_rad: 40000.0, damping_nm_s_per_rad: 17.0, motor_inertia_kgm2: 3.2e-5, motor_viscous_nm_s_per_rad: 5.0e-6, motor_coulomb_nm: 0.010, link_coulomb_nm: 3.5,  dahl_stiffness_nm_per_rad: 2000.0}
