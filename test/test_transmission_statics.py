@@ -53,6 +53,18 @@ def test_links_settle_at_the_static_deflection_under_an_external_torque(config):
     np.testing.assert_allclose(links.q, expected, rtol=1e-6, atol=1e-9)
 
 
+def test_a_pre_deflected_reference_rests_the_links_on_the_goal():
+    C = np.array([[1.0, 0.0], [1.0, 1.0]])
+    K = np.array([1000.0, 200.0])
+    load = lambda q: np.array([20.0 * np.cos(q[0]), 5.0 * np.cos(q[0] + q[1])])  # noqa: E731
+    goal = np.array([0.3, -0.5])
+    reference = compliance.pre_deflected_reference(goal, load, K, C)
+    assert np.all(np.abs(reference - goal) > 1e-3)
+    rest = compliance.equilibrium(reference, load, K, C, tolerance=1e-13)
+    assert rest.success, rest.reason
+    np.testing.assert_allclose(rest.q, goal, atol=1e-12)
+
+
 def test_point_mass_wrench():
     wrench = compliance.point_mass_wrench(2.0, [1.0, 0.0, 0.5], [0.0, 0.0, 0.5], gravity=10.0)
     np.testing.assert_allclose(wrench, [0, 0, -20, 0, 20, 0])

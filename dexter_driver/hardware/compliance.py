@@ -73,6 +73,18 @@ def static_deflection(jacobian, wrench, stiffness, coupling):
     return J @ joint_compliance(stiffness, coupling) @ (J.T @ np.asarray(wrench, dtype=float))
 
 
+def pre_deflected_reference(q_goal, load, stiffness, coupling):
+    """Encoder reference (rad) that rests the links at ``q_goal`` under the joint torques ``load`` (N m).
+
+    At rest ``C^T K C (q_enc - q) = load(q)``; with ``q = q_goal`` this gives the
+    reference in closed form, ``q_goal + (C^T K C)^-1 load(q_goal)``: the servo holds
+    the motors that much beyond the goal and the cables' stretch brings the links
+    back onto it (friction aside, which leaves them within its band).
+    """
+    q_goal = np.asarray(q_goal, dtype=float)
+    return q_goal + joint_deflection(load(q_goal), stiffness, coupling)
+
+
 def point_mass_wrench(mass, point, origin, gravity=GRAVITY_M_S2):
     """Wrench (N, N m) about ``origin`` of the weight of ``mass`` (kg) at ``point`` (m, base frame, z up)."""
     force = np.array([0.0, 0.0, -float(mass) * gravity])
