@@ -292,11 +292,11 @@ def repeatability(config, approaches=20, gains=None, spread_deg=8.0, settle=1.5,
         loop.close()
 
 
-def compensated_error(config, payload, friction=True, seconds=3.0):
+def compensated_error(config, payload, friction=True, seconds=3.0, gains=None):
     """Hold the stretched arm on the pre-deflected reference q_goal + (C^T K C)^-1 g(q_goal), starting from
     unstretched cables at the goal; returns the distance of the true tip from the goal's tip at the end, m."""
     config = config if friction else without_friction(config)
-    loop = CableLoop(config, payload=payload)
+    loop = CableLoop(config, payload=payload, gains=gains)
     try:
         goal = np.radians(STRETCHED_DEG)
         params, C = loop.transmission.params, loop.coupling.matrix()
@@ -369,7 +369,7 @@ def main(argv=None):
               f"{nearest:.2f} Hz ({(f / nearest - 1) * 100:+.1f} %), J{joint}'s own sqrt(K/J) {locked[joint]:.2f} Hz; "
               f"modes {np.round(modes, 1)} Hz")
 
-    errors = [compensated_error(config, payload, friction, seconds / 2) * 1e3
+    errors = [compensated_error(config, payload, friction, seconds / 2, gains(payload)) * 1e3
               for friction in (False, True) for payload in (False, True)]
     print(f"elasticity compensation at the stretched arm, true tip to goal: {errors[0]:.4f} / {errors[1]:.4f} mm "
           f"(no link friction; without / with payload), {errors[2]:.4f} / {errors[3]:.4f} mm (with link friction)")
