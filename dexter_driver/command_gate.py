@@ -61,6 +61,10 @@ class CommandGate:
         self.last_stamp_ns = -1
         #: Stamp of the newest state published, ns (set by the servo loop); no command may be newer.
         self.latest_state_ns = -1
+        #: Motion whose final hold command was applied last (0: none since the servo loop looked).
+        self.final_hold = 0
+        #: Motion whose final hold was applied or given up on last (the servo loop waits for it).
+        self.last_final_hold = 0
 
     def _drop(self, reason, detail=""):
         self.drops.drop(TOPIC, reason, detail)
@@ -69,7 +73,11 @@ class CommandGate:
     def apply(self, msg):
         """Apply one ``joint_command`` message, or drop it; returns True when applied."""
         active = self.book.active_id()
-        if msg.motion_id != active:
+        # The controller's last command of a motion (a hold at its end) may come after the motion's
+        # final status has been handled: it is still that motion's.
+        final_hold = (msg.mode == JointCommand.MODE_HOLD and active == 0 and msg.motion_id != 0
+                      and msg.motion_id == self.book.last_closed_id())
+        if msg.motion_id != active and not final_hold:
             self._drop(DropReason.NOT_THE_RUNNING_MOTION, f"motion {msg.motion_id}, running {active}")
             return False
         if msg.motion_id == 0 and not self.allow_direct_commands:
@@ -82,7 +90,8 @@ class CommandGate:
         if stamp_ns > self.latest_state_ns:
             self._drop(DropReason.FUTURE_STAMP, f"{stamp_ns} ns, newest state {self.latest_state_ns} ns")
             return False
-        if msg.motion_id != 0 and len(msg.position) >= self.n and all(np.isfinite(msg.position[:self.n])):
+        if msg.motion_id != 0 and len(msg.position) == self.n * max(1, len(msg.sample_times)) \
+                and all(np.isfinite(msg.position[:self.n])):
             jump = np.abs(np.asarray(msg.position[:self.n]) - self.core.measurement().position)
             if jump.max() > self.max_jump:
                 j = int(np.argmax(jump))
@@ -99,5 +108,8 @@ class CommandGate:
             return False
         self.last_stamp_ns = stamp_ns
         if msg.motion_id != 0:
-            self.book.accept(msg.motion_id, "accepted by the controller (its first command arrived)")
+            if msg.mode == JointCommand.MODE_HOLD:
+                self.final_hold = self.last_final_hold = msg.motion_id
+            else:
+                self.book.accept(msg.motion_id, "accepted by the controller (its first command arrived)")
         return True

@@ -45,6 +45,7 @@ class MotionBook:
         self._cv = threading.Condition()
         self._next_id = 1
         self._current = None
+        self._last_closed = (0, None)
 
     # --- loop-thread queries ----------------------------------------------
 
@@ -71,6 +72,16 @@ class MotionBook:
         """
         with self._cv:
             return self._current.motion_id if self._current is not None else 0
+
+    def last_closed_id(self):
+        """Id of the motion that ended last (0 before any)."""
+        with self._cv:
+            return self._last_closed[0]
+
+    def last_closed(self):
+        """``(motion_id, state)`` of the motion that ended last (``(0, None)`` before any)."""
+        with self._cv:
+            return self._last_closed
 
     def current(self):
         """``(motion_id, request)`` of the pending or active motion, or None (request None until sent)."""
@@ -123,6 +134,7 @@ class MotionBook:
             record.finished.set_result(state)
         if self._current is record:
             self._current = None
+            self._last_closed = (record.motion_id, state)
         self._cv.notify_all()
 
     def update(self, status):

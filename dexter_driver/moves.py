@@ -153,9 +153,11 @@ class MoveRunner:
         record = self.book.update(msg)
         if record is None or not record.state.terminal:
             return
-        if record.state == MotionState.SUCCEEDED:
-            self.core.finish()
-        elif record.state in (MotionState.ABORTED, MotionState.PREEMPTED):
+        if record.state in (MotionState.SUCCEEDED, MotionState.ABORTED):
+            # The controller's final command holds the arm (at the goal, or where it is on an abort);
+            # should it be lost, the core brakes to a stop once commands are overdue.
+            self.core.motion_ended(record.motion_id)
+        elif record.state == MotionState.PREEMPTED:
             self.core.hold()
 
     def stop(self):

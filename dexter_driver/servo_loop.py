@@ -26,6 +26,7 @@ from dexter_common.conversions import ns_to_stamp, transform_to_pose_msg
 from dexter_common.rcl_wait import EntityWaitSet, take_message
 from dexter_interfaces.msg import JointCommand
 from dexter_model.kernel import FusedKernel
+from dexter_model.motion_state import MotionState
 
 from .pacing import Pacer
 
@@ -132,17 +133,41 @@ class ServoLoop:
         while self._running and self.book.has_pending() and time.monotonic() < give_up:
             self.book.wait_for_change(0.01)
             self._take_commands()
-        if not self.book.lockstep_active() or self.core.watchdog_tripped:
+        if not self._commanded() or self.core.watchdog_tripped:
             return  # no motion, or its commands are lost: the core brakes to a stop on its own
         # The controller answers this state (the first one at or after the request when a motion starts).
         wanted = self.epoch_ns + m.stamp_ns
         deadline = time.monotonic() + self.settings.lockstep_timeout
-        while self._running and self.gate.last_stamp_ns < wanted and self.book.lockstep_active():
+        while self._running and self.gate.last_stamp_ns < wanted and self._commanded():
             remaining = deadline - time.monotonic()
             if remaining <= 0.0:
+                self.gate.last_final_hold = self.book.last_closed_id()  # lost: do not wait for it again
                 break
             self._wait_set.wait(min(remaining, 0.01) * 1e9)
             self._take_commands()
+        self._wait_for_end()
+
+    def _commanded(self):
+        """True while the controller owes this state a command: a motion runs, or one has just ended
+        with a status after which the controller sends a final hold not yet applied (the status and
+        the hold travel on different topics, in either order)."""
+        if self.book.lockstep_active():
+            return True
+        closed, state = self.book.last_closed()
+        return (closed != 0 and state in (MotionState.SUCCEEDED, MotionState.ABORTED)
+                and self.gate.last_final_hold != closed)
+
+    def _wait_for_end(self):
+        """After the controller's final hold, wait for the motion's end before stepping on.
+
+        The end is handled by the executor thread (the final status); waiting for it here makes the
+        simulation go idle (and, with ``fast_idle_rtf:=0``, pause) at the step after that hold,
+        fixed by sim time alone, not at whatever step the status happens to be handled.
+        """
+        ended, self.gate.final_hold = self.gate.final_hold, 0
+        give_up = time.monotonic() + 2.0 * self.settings.response_timeout
+        while ended and self._running and self.book.active_id() == ended and time.monotonic() < give_up:
+            self.book.wait_for_change(0.01)
 
     def publish_state(self, m):
         """Publish the state of measurement ``m`` (joint_states, ee_pose, /clock in fast mode)."""

@@ -14,7 +14,7 @@ import numpy as np
 from .encoder import Encoders
 from .pid import JointPid, PidGains
 from .reference import Horizon, stop_ramp, validate_horizon
-from .requests import Finish, Hold, Stop, Track
+from .requests import Hold, Stop, Track
 from .sim import ArmSimulation
 
 
@@ -137,6 +137,7 @@ class DriverCore:
         self._commanded_until = None
         self._command_motion = 0
         self._tripped_motion = 0
+        self._ended_motion = 0
         self.braking = False
         self._zeros = [0.0] * self.n
         self._reset_to(model.home)
@@ -228,10 +229,13 @@ class DriverCore:
             self._pending = Hold(position)
         return ""
 
-    def finish(self):
-        """A motion ended as planned: hold the final reference of the current horizon (or keep holding)."""
-        with self._lock:
-            self._pending = Finish()
+    def motion_ended(self, motion_id):
+        """Motion ``motion_id`` ended as planned: no more commands are due for it (no brake, no watchdog).
+
+        The reference is left as it is: the controller's last command (a hold at the goal) is what
+        the arm holds, applied at the step its stamp fixes, whenever this call comes.
+        """
+        self._ended_motion = int(motion_id)
 
     def stop(self):
         """Controlled stop: decelerate every joint at its acceleration limit, then hold."""
@@ -267,9 +271,6 @@ class DriverCore:
                 self._commanded_until = horizon.end_time
                 self._brake_at = horizon.end_time if self.brake_after is None else min(
                     horizon.stamp + self.brake_after, horizon.end_time)
-            case Finish():
-                if self._horizon is not None:
-                    self._enter_hold(self._horizon.position[-1])
             case Stop():
                 self._forget_commands()
                 m = self._measurement
@@ -328,6 +329,8 @@ class DriverCore:
         q_meas, qd_meas = self.encoders.read(self.sim.positions())
         if self._pending is not None:  # unlocked peek: a new command is at worst seen one step later
             self._take_pending(q_meas)
+        if self._ended_motion and self._ended_motion == self._command_motion and not self.braking:
+            self._forget_commands()
         horizon = self._horizon
         if horizon is not None:
             if horizon.hold_after:

@@ -17,11 +17,6 @@ class Track:
 
 
 @dataclass(frozen=True)
-class Finish:
-    """The motion ended as planned: hold the final reference of the current horizon."""
-
-
-@dataclass(frozen=True)
 class Stop:
     """Controlled stop: every joint decelerates at its acceleration limit, then holds."""
 
@@ -34,4 +29,4 @@ class Hold:
 
 
 #: Any of the requests above.
-Request = Track | Finish | Stop | Hold
+Request = Track | Stop | Hold

@@ -1,0 +1,58 @@
+"""Deterministic replay: the same sequence of waited-for moves from a fresh start gives bit-identical joint_states.
+
+With ``fast_idle_rtf:=0`` the simulation pauses while idle, and the end of a motion (the controller's
+final hold, then the pause) happens at a step fixed by sim time alone. A ``stop`` sent mid-move arrives at
+a wall-clock-dependent sim time and is outside this promise.
+"""
+
+import numpy as np
+from sensor_msgs.msg import JointState
+
+from dexter_interfaces.srv import MoveArmC, MoveArmC7, MoveArmQ, ReadArmQ
+from dexter_model import RobotModel
+from dexter_testing.client import RosClient
+from dexter_testing.suite import Suite, move_arm_q
+
+MODEL = RobotModel.from_yaml("dexter")
+HOME = MODEL.home
+Q_MOVE = MODEL.to_user(HOME + np.radians([10.0, -5.0, 8.0, 0.0, 6.0, 0.0, -7.0, 4.0]))
+C_GOAL = HOME + np.radians([0.0, 5.0, -5.0, 5.0, -5.0, 5.0, -5.0, 0.0])
+C7_GOAL = HOME + np.radians([8.0, 0.0, 5.0, 0.0, -5.0, 0.0, 5.0, 0.0])
+
+
+def cartesian(q):
+    return MODEL.pose(q).tolist(), float(np.degrees(MODEL.elbow_angle(q)))
+
+
+def run_sequence():
+    """A fresh suite, four waited-for moves (q, c, c7, q); every joint state received, keyed by stamp."""
+    suite = Suite(driver_params={"fast_idle_rtf": 0.0})
+    client = RosClient("replay_client")
+    try:
+        states = client.collect(JointState, "/dexter/joint_states", depth=100000)
+        suite.wait_ready(client)
+        answers = [move_arm_q(client, Q_MOVE)]
+        p, elbow = cartesian(C_GOAL)
+        answers.append(client.call(MoveArmC, "/dexter/move_arm_c", MoveArmC.Request(p=p, elbow=elbow, velocity=1.0,
+                                                                                    wait=True)))
+        p, elbow = cartesian(C7_GOAL)
+        answers.append(client.call(MoveArmC7, "/dexter/move_arm_c7", MoveArmC7.Request(
+            p=p, elbow=elbow, j0=float(np.degrees(C7_GOAL[0])), velocity=0.7, wait=True)))
+        answers.append(client.call(MoveArmQ, "/dexter/move_arm_q", MoveArmQ.Request(q=MODEL.to_user(HOME).tolist(),
+                                                                                    velocity=0.6, wait=True)))
+        assert all(a.success for a in answers), [a.message for a in answers]
+        final = client.call(ReadArmQ, "/dexter/read_arm_q").q
+        return {(m.header.stamp.sec, m.header.stamp.nanosec): tuple(m.position) for m in states}, tuple(final)
+    finally:
+        client.close()
+        suite.stop()
+
+
+def test_four_moves_from_a_fresh_start_give_bit_identical_joint_states(ros):
+    (first, final_first), (second, final_second) = run_sequence(), run_sequence()
+    common = first.keys() & second.keys()
+    # Every state either run received (a client may miss a few under load) is identical in the other.
+    assert len(common) >= 0.99 * max(len(first), len(second)) and len(common) > 1000
+    assert all(first[k] == second[k] for k in common), "joint states differ"
+    assert max(first) == max(second), "the simulation paused at different steps"
+    assert final_first == final_second
