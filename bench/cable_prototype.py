@@ -29,11 +29,11 @@ import pybullet
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
-from dexter_driver.encoder import Encoders  # noqa: E402
+from dexter_driver.hardware.encoder import Encoders  # noqa: E402
 from dexter_driver.hardware import compliance  # noqa: E402
 from dexter_driver.hardware.transmission import TransmissionModel  # noqa: E402
-from dexter_driver.pid import JointPid, PidGains  # noqa: E402
-from dexter_driver.sim import ArmSimulation  # noqa: E402
+from dexter_driver.hardware.pid import JointPid, PidGains  # noqa: E402
+from dexter_driver.hardware.sim import ArmSimulation  # noqa: E402
 from dexter_model import RobotModel  # noqa: E402
 
 STRETCHED_DEG = [0.0, 90.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0]  # arm along -y, pitch axes J2, J4, J6 horizontal

@@ -86,7 +86,7 @@ def test_equilibrium_solves_a_load_that_changes_with_the_pose():
 
 
 def test_the_configured_arm_keeps_every_mode_inside_the_step_limit(config):
-    from dexter_driver.sim import ArmSimulation
+    from dexter_driver.hardware.sim import ArmSimulation
     import pybullet
 
     model = RobotModel(config)
