@@ -8,8 +8,9 @@ import numpy as np
 import pytest
 
 from dexter_model import RobotModel, load_config
-from dexter_model.pose import pose_to_transform, rotation_error
-from dexter_planner.ik import REASONS, FusedKernel, IKSolution, IKSolver, wrap_angle
+from dexter_model.kernel import FusedKernel
+from dexter_model.pose import pose_to_transform, rotation_error, wrap_angle
+from dexter_planner.ik import REASONS, IKSolution, IKSolver
 
 TOL_MM = 1e-3
 TOL_DEG = 1e-3
