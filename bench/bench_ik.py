@@ -56,7 +56,7 @@ import numpy as np
 sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
 
 from dexter_model import RobotModel  # noqa: E402
-from dexter_model.pose import rotation_error  # noqa: E402
+from dexter_model.pose import rotation_error, wrap_angle  # noqa: E402
 from dexter_planner.ik import IKSolver  # noqa: E402
 
 MIN_OFFSET = 0.020  # m: elbow-task samples with |v_e| below this are left out
@@ -110,7 +110,7 @@ def verify(model, sample, q, has_elbow, j0_fixed, tolerances):
     if np.linalg.norm(rotation_error(sample["T"][:3, :3], T[:3, :3])) > tol_o * (1 + 1e-6):
         return False
     if has_elbow:
-        d = (sample["elbow"] - model.elbow_angle(q) + math.pi) % (2 * math.pi) - math.pi
+        d = wrap_angle(sample["elbow"] - model.elbow_angle(q))
         if abs(d) > tol_e * (1 + 1e-6):
             return False
     return True

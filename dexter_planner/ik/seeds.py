@@ -10,6 +10,8 @@ import math
 
 import numpy as np
 
+from dexter_model.pose import wrap_angle
+
 __all__ = ["SeedLibrary"]
 
 
@@ -170,5 +172,5 @@ class SeedLibrary:
         if j0 is not None:
             out[:, 0] = j0
         else:
-            out[:, 0] = (out[:, 0] + (azimuth - self.azimuth[idx]) + math.pi) % (2.0 * math.pi) - math.pi
+            out[:, 0] = [wrap_angle(v) for v in (out[:, 0] + (azimuth - self.azimuth[idx])).tolist()]
         return np.clip(out, self.lower, self.upper)

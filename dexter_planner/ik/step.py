@@ -49,9 +49,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dexter_model.pose import wrap_angle
+
 __all__ = ["Attempt", "Newton"]
 
-_PI = math.pi
 _array = np.array
 _dot = np.dot
 try:
@@ -64,7 +65,6 @@ try:
         raise ImportError
 except Exception:  # pragma: no cover - other numpy layouts
     _solve_vector = np.linalg.solve
-_TWO_PI = 2.0 * math.pi
 
 
 def _rotation_error(R, G):
@@ -212,8 +212,7 @@ class Newton:
             pos2 = ex * ex + ey * ey + ez * ez
             if has_elbow:
                 angle, offset, gS, gE, gW = elbow_terms(O)
-                de = math.fmod(elbow - angle + _PI, _TWO_PI)
-                de = de - _PI if de > 0.0 else de + _PI
+                de = wrap_angle(elbow - angle)
                 ee = offset * de
                 merit = pos2 + theta * theta + ee * ee
                 converged = pos2 <= tol_p2 and theta <= tol_o and -tol_e <= de <= tol_e
