@@ -38,8 +38,10 @@ Choices (the parameters are those of :class:`dexter_planner.ik.IKSolver`):
 
 The forward kinematics, Jacobian and elbow gradient come from the fused
 kernel (:class:`dexter_model.kernel.FusedKernel`) on plain Python floats; a
-whole Newton step is ~25 us, most of it numpy's fixed cost per call (the
-small linear solve uses the gufunc behind ``numpy.linalg.solve`` directly).
+whole Newton step is ~25 us, most of it numpy's fixed cost per call. The
+small linear solve is a Cholesky solve with LAPACK ``dposv`` through
+:mod:`scipy.linalg.lapack` (~0.9 us for 7x7 where ``numpy.linalg.solve``
+spends ~4 us, mostly in argument checks and its error-state context).
 """
 
 from __future__ import annotations
@@ -48,6 +50,7 @@ import math
 from dataclasses import dataclass
 
 import numpy as np
+from scipy.linalg.lapack import dposv as _dposv
 
 from dexter_model.pose import wrap_angle
 
@@ -55,16 +58,6 @@ __all__ = ["Attempt", "Newton"]
 
 _array = np.array
 _dot = np.dot
-try:
-    # The gufunc behind numpy.linalg.solve, without its ~3 us of argument checks (the
-    # matrices solved here are always small, float64 and positive definite).
-    from numpy.linalg import _umath_linalg
-
-    _solve_vector = _umath_linalg.solve1
-    if not np.allclose(_solve_vector(np.array([[2.0, 0.0], [0.0, 4.0]]), np.array([1.0, 1.0])), [0.5, 0.25]):
-        raise ImportError
-except Exception:  # pragma: no cover - other numpy layouts
-    _solve_vector = np.linalg.solve
 
 
 def _rotation_error(R, G):
@@ -299,8 +292,11 @@ class Newton:
         rhs = e - _dot(_array(z), Jt) if z is not None else e
         A = _dot(Jt.T, Jt)
         A.flat[:: m + 1] += lam2
-        dq = _dot(Jt, _solve_vector(A, rhs)).tolist()
-        peak = max(map(abs, dq))
+        # A is symmetric positive definite (lam2 > 0): a Cholesky solve. A failed
+        # factorisation (info > 0) is taken as a singular step.
+        _, x, info = _dposv(A, rhs)
+        dq = _dot(Jt, x).tolist()
+        peak = max(map(abs, dq)) if info == 0 else math.nan
         if not peak <= self.singular_step or peak * self.singular_epsilon > math.sqrt(merit):
             if not peak <= self.singular_step:  # also NaN
                 # A large step with |dq| > |e| / epsilon means sigma_min < epsilon: damped least
