@@ -61,7 +61,7 @@ def unit(rng):
     return v / np.linalg.norm(v)
 
 
-def reason_category(reason):
+def reason_pattern(reason):
     """Group refusals: the reason with numbers and positions removed."""
     text = reason.split(";")[0]
     text = re.sub(r"-?\d+(\.\d+)?", "#", text)
@@ -167,7 +167,7 @@ def main(argv=None):
         elapsed = time.perf_counter() - t
         if not plan.success:
             refusals.append(dict(kind=kind, origin=origin, length=length, angle=angle, reason=plan.reason,
-                                 time=elapsed))
+                                 ik_failure=plan.ik_failure, time=elapsed))
             continue
         samples, between, final_mm, final_deg = evaluate(model, settings, plan, q, T, args.velocity, args.dense)
         results.append(dict(kind=kind, origin=origin, length=length, angle=angle, samples=plan.times.size,
@@ -188,12 +188,14 @@ def main(argv=None):
     print()
     if refusals:
         print("== refusals by reason ==")
-        groups = Counter(reason_category(r["reason"]) for r in refusals)
-        print(table(["count", "reason (numbers as #)"], [[v, k] for k, v in groups.most_common()], "rl"))
+        groups = Counter((r["ik_failure"].name if r["ik_failure"] else "-", reason_pattern(r["reason"]))
+                         for r in refusals)
+        print(table(["count", "IK failure", "reason (numbers as #)"],
+                    [[v, kind, text] for (kind, text), v in groups.most_common()], "rll"))
         print("examples:")
         seen = set()
         for r in refusals:
-            cat = reason_category(r["reason"])
+            cat = reason_pattern(r["reason"])
             if cat in seen:
                 continue
             seen.add(cat)

@@ -14,6 +14,7 @@ import numpy as np
 from dexter_model.pose import rotation_error, wrap_angle
 
 from .cartesian import CartesianLine
+from .ik import IKFailure
 from .trajectory import QUINTIC_PEAK_VELOCITY, Quintic, Trapezoidal, scaled_limits, time_scale_factor
 
 PROFILES = ("trapezoidal", "quintic")
@@ -79,6 +80,9 @@ class Plan:
         One line describing the plan (profile, duration, scaling).
     time_scale : float
         Kinematic time-scaling factor applied (1 = none).
+    ik_failure : dexter_planner.ik.IKFailure or None
+        Why the inverse kinematics failed when that is why planning failed
+        (the goal pose, or a sample along a Cartesian path); else None.
     """
 
     success: bool
@@ -89,6 +93,7 @@ class Plan:
     accelerations: np.ndarray = field(default_factory=lambda: np.zeros((0, 0)))
     summary: str = ""
     time_scale: float = 1.0
+    ik_failure: IKFailure | None = None
 
     @property
     def duration(self):
@@ -96,8 +101,8 @@ class Plan:
         return float(self.times[-1]) if self.times.size else 0.0
 
 
-def _failure(reason):
-    return Plan(success=False, reason=reason)
+def _failure(reason, ik_failure=None):
+    return Plan(success=False, reason=reason, ik_failure=ik_failure)
 
 
 def _sample_times(duration, period):
@@ -201,7 +206,7 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
     T_goal = np.asarray(T_goal, dtype=float)
     goal = ik.solve(T_goal, elbow=elbow_goal, q0=q_start, j0=j0_goal)
     if not goal.success:
-        return _failure(f"goal pose cannot be reached: {goal.reason}")
+        return _failure(f"goal pose cannot be reached: {goal.reason}", goal.failure)
     T_start = model.fk(q_start)
     elbow_start = model.elbow_angle(q_start)
     elbow_delta = wrap_angle(elbow_goal - elbow_start)
@@ -235,7 +240,8 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
         solution = ik.solve(T, elbow=elbow, q0=q, j0=j0, restarts=0)
         if not solution.success:
             along = 1000.0 * sample.s * line.length
-            return _failure(f"IK fails {along:.1f} mm along the line (s = {sample.s:.3f}): {solution.reason}")
+            return _failure(f"IK fails {along:.1f} mm along the line (s = {sample.s:.3f}): {solution.reason}",
+                            solution.failure)
         step = np.abs(solution.q - q).max()
         if k > 0 and step > settings.max_joint_step_rad:
             j = int(np.argmax(np.abs(solution.q - q)))

@@ -10,7 +10,7 @@ import pytest
 from dexter_model import RobotModel, load_config
 from dexter_model.kernel import FusedKernel
 from dexter_model.pose import pose_to_transform, rotation_error, wrap_angle
-from dexter_planner.ik import REASONS, IKSolution, IKSolver
+from dexter_planner.ik import IKFailure, IKSolution, IKSolver
 
 TOL_MM = 1e-3
 TOL_DEG = 1e-3
@@ -39,7 +39,7 @@ def elbow_samples(model, count, seed):
 def check_solution(model, sol, T, elbow=None, j0=None):
     """The solution reaches the goal (checked with the numpy model) inside the limits."""
     assert sol.success, sol.reason
-    assert sol.reason == ""
+    assert sol.reason == "" and sol.failure is None
     assert model.within_limits(sol.q)
     F = model.fk(sol.q)
     assert np.linalg.norm(F[:3, 3] - T[:3, 3]) * 1000.0 <= TOL_MM * (1 + 1e-6)
@@ -205,7 +205,8 @@ def test_singular_stretched_arm(model, solver):
     if sol.success:
         check_solution(model, sol, T)
     else:
-        assert sol.category in REASONS
+        assert isinstance(sol.failure, IKFailure)
+        assert sol.reason.startswith(sol.failure.value + ": ")
 
 
 def test_null_space_keeps_joints_off_limits(model):
@@ -231,7 +232,7 @@ def test_unreachable_fails_fast(model, solver):
         elapsed = time.perf_counter() - start
         assert isinstance(sol, IKSolution)
         assert not sol.success
-        assert sol.category == "unreachable"
+        assert sol.failure is IKFailure.UNREACHABLE
         assert sol.reason.startswith("unreachable: ")
         assert "1087.6 mm" in sol.reason  # the maximum reach
         assert sol.iterations == 0
@@ -243,7 +244,8 @@ def test_j0_outside_its_limits(model, solver):
     T = model.fk(model.home)
     sol = solver.solve(T, elbow=model.elbow_angle(model.home), j0=math.radians(180.0))
     assert not sol.success
-    assert sol.category == "joint limits"
+    assert sol.failure is IKFailure.JOINT_LIMITS
+    assert sol.reason.startswith("joint limits: ")
     assert "J0 = 180.000 deg" in sol.reason and "[-175.0, 175.0] deg" in sol.reason
     assert model.within_limits(sol.q)
 
@@ -254,18 +256,70 @@ def test_solution_only_outside_limits(model, solver):
     T = model.fk(q)
     sol = solver.solve(T, fixed={i: float(q[i]) for i in range(7)}, restarts=2)
     assert not sol.success
-    assert sol.category == "joint limits"
+    assert sol.failure is IKFailure.JOINT_LIMITS
+    assert sol.reason.startswith("joint limits: the solution found needs ")
     assert "J7 = 150.000 deg" in sol.reason and "[-120.0, 120.0] deg" in sol.reason
     assert model.within_limits(sol.q)
 
 
-def test_iteration_limit_reason(model):
+def test_not_converged(model):
+    # one Newton step from the home pose cannot reach a goal 325 mm away, far from any singularity
     solver = IKSolver(model, max_iterations=1, restarts=0, library_size=0)
     q = np.radians([30.0, -40.0, 50.0, 60.0, -30.0, 40.0, 50.0, -20.0])
     sol = solver.solve(model.fk(q), elbow=model.elbow_angle(q), max_iterations=1, restarts=0)
     assert not sol.success
-    assert sol.category in ("iteration limit", "singular", "joint limits")
+    assert sol.failure is IKFailure.NOT_CONVERGED
+    assert sol.reason.startswith("iteration limit: no convergence in 1 attempts; best ")
+    assert sol.iterations == 1
     assert model.within_limits(sol.q)
+
+
+def stretched_q():
+    """The wrist centre at the maximum reach (1087.6 mm) inside the joint limits: J1..J5 stretched."""
+    return np.radians([1.909, 61.577, 33.690, 0.0, -10.462, 0.0, 17.2, 11.5])
+
+
+def test_stretched_arm_is_at_the_maximum_reach(model, solver):
+    q = stretched_q()
+    assert solver.wrist_distance(model.fk(q)) == pytest.approx(solver.max_reach, abs=1e-6)
+    assert model.elbow(q)[2] < 1e-4  # the elbow on the shoulder-wrist line
+
+
+def test_singular(model, solver):
+    # J0 fixed 57 deg away from the azimuth of a goal at the maximum reach: the rest of the arm
+    # stretches towards it and stops at the boundary singularity
+    q = stretched_q()
+    sol = solver.solve(model.fk(q), j0=-1.0, restarts=3)
+    assert not sol.success
+    assert sol.failure is IKFailure.SINGULAR
+    assert sol.reason.startswith("singular: stopped at a singular configuration (smallest singular value ")
+    assert sol.q[0] == -1.0
+    assert model.within_limits(sol.q)
+
+
+def test_every_joint_fixed(model, solver):
+    q = np.radians([10.0, 20.0, 30.0, 20.0, 40.0, 10.0, 30.0, 15.0])
+    fixed = {i: float(v) for i, v in enumerate(q)}
+    hit = solver.solve(model.fk(q), fixed=fixed)
+    assert hit.success and hit.failure is None and hit.iterations == 0
+    miss = solver.solve(model.fk(np.radians([10.0, 20.0, 30.0, 20.0, 40.0, 10.0, 30.0, 25.0])), fixed=fixed)
+    assert not miss.success
+    assert miss.failure is IKFailure.UNREACHABLE
+    assert miss.reason.startswith("unreachable: every joint is fixed and the goal is ")
+    np.testing.assert_array_equal(miss.q, q)
+
+
+def test_failure_kinds_name_the_reason_words():
+    assert [kind.value for kind in IKFailure] == ["unreachable", "joint limits", "singular", "iteration limit"]
+    assert IKFailure.SINGULAR.reason("details") == "singular: details"
+
+
+def test_solution_success_and_failure_agree():
+    q = np.zeros(8)
+    with pytest.raises(ValueError, match="success=True"):
+        IKSolution(q, True, 0, 0.0, 0.0, failure=IKFailure.SINGULAR)
+    with pytest.raises(ValueError, match="success=False"):
+        IKSolution(q, False, 0, 0.0, 0.0, reason="unreachable: far")
 
 
 def test_bad_arguments_raise(model, solver):

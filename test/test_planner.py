@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 
 from dexter_model import RobotModel
-from dexter_planner.ik import IKSolver
+from dexter_planner.ik import IKFailure, IKSolver
 from dexter_planner.planning import plan_cartesian_move, plan_joint_move
 from dexter_planner.trajectory import SampledTrajectory
 
@@ -44,6 +44,7 @@ def test_joint_plan_refuses_out_of_limit_goal():
     goal[5] = math.radians(121.0)
     plan = plan_joint_move(MODEL, MODEL.home, goal, 1.0)
     assert not plan.success and "J5 = 121.000 deg outside [-120.0, 120.0] deg" in plan.reason
+    assert plan.ik_failure is None
 
 
 def line_deviation_mm(plan, T0, T1, dense=True):
@@ -100,11 +101,24 @@ def test_unreachable_cartesian_goal_is_refused_with_reason(ik):
     T1[:3, 3] = [2.0, 0.0, 0.0]
     plan = plan_cartesian_move(MODEL, ik, MODEL.home, T1, 0.0, 1.0)
     assert not plan.success and "unreachable" in plan.reason
+    assert plan.ik_failure is IKFailure.UNREACHABLE
+
+
+def test_ik_failure_along_the_line_is_reported(ik):
+    # J0 driven from 101.7 to 32.3 deg: 21 mm along the line the IK on J1..J7 needs J4 beyond -120 deg
+    q0 = np.radians([101.7, 8.0, -38.5, -14.8, -90.6, -72.1, 32.8, 28.3])
+    q1 = np.radians([32.3, -22.3, 95.5, 92.3, 35.6, 28.9, 36.2, -21.3])
+    plan = plan_cartesian_move(MODEL, ik, q0, MODEL.fk(q1), MODEL.elbow_angle(q1), 1.0, j0_goal=float(q1[0]))
+    assert not plan.success
+    assert plan.reason.startswith("IK fails ") and "along the line" in plan.reason
+    assert plan.ik_failure is IKFailure.JOINT_LIMITS
+    assert "joint limits: the solution found needs J4 = " in plan.reason
 
 
 def test_velocity_outside_range_is_refused(ik):
     plan = plan_cartesian_move(MODEL, ik, MODEL.home, MODEL.fk(MODEL.home), 0.0, 1.5)
     assert not plan.success and "outside (0, 1]" in plan.reason
+    assert plan.ik_failure is None
 
 
 def test_node_answers_a_request_with_a_valid_trajectory(ros, client):

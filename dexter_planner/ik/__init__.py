@@ -50,20 +50,16 @@ Modules:
   space, joint-limit locking;
 - :mod:`.seeds` -- :class:`SeedLibrary`;
 - :mod:`.failure` -- the reach test and why a failed solve failed;
-- :mod:`.result` -- :class:`IKSolution`.
+- :mod:`.result` -- :class:`IKSolution` and :class:`IKFailure`, the kinds of
+  failure (``solution.failure``; ``solution.reason`` is the message).
 """
 
-from .result import (REASON_ITERATION_LIMIT, REASON_JOINT_LIMITS, REASON_SINGULAR, REASON_UNREACHABLE, REASONS,
-                     IKSolution)
+from .result import IKFailure, IKSolution
 from .seeds import SeedLibrary
 from .solver import IKSolver
 
 __all__ = [
-    "REASON_UNREACHABLE",
-    "REASON_JOINT_LIMITS",
-    "REASON_SINGULAR",
-    "REASON_ITERATION_LIMIT",
-    "REASONS",
+    "IKFailure",
     "IKSolution",
     "IKSolver",
     "SeedLibrary",

@@ -1,21 +1,19 @@
 """Why an inverse kinematics goal cannot be solved: the reach test and the classification of failures.
 
-Failure reasons (``IKSolution.reason`` starts with one of these words, then
-``": "`` and the details):
+The kinds are the members of :class:`dexter_planner.ik.IKFailure`:
 
-- ``"unreachable"`` -- the goal is beyond the arm's reach: checked before
-  iterating (:class:`Reach`), from the distance between the wrist centre the
-  goal implies (origin of DH frame n-1, a point fixed in the end-effector
-  frame) and the shoulder centre (on the J0 axis, where the J0 and J1 axes
-  meet on Dexter), against the sum of the link lengths in between (1087.6 mm
-  for Dexter; the bound is tight: the wrist centre reaches 1087.6 mm). Also
-  a goal missed with every joint fixed.
-- ``"joint limits"`` -- a fixed joint value is outside its limits, or the only
-  solution found needs a joint outside its limits (the failed solve is run
-  once more without the limits to find out; the message names the joint).
-- ``"singular"`` -- the iteration ended at a singular configuration without
-  reaching the goal (typically a goal at the boundary of the workspace).
-- ``"iteration limit"`` -- no attempt converged.
+- before iterating, :class:`Reach` refuses goals beyond the arm's reach
+  (``UNREACHABLE``), from the distance between the wrist centre the goal
+  implies (origin of DH frame n-1, a point fixed in the end-effector frame)
+  and the shoulder centre (on the J0 axis, where the J0 and J1 axes meet on
+  Dexter), against the sum of the link lengths in between (1087.6 mm for
+  Dexter; the bound is tight: the wrist centre reaches 1087.6 mm);
+- after a failed solve, :func:`classify_failure` runs the best attempt once
+  more without the joint limits: if that converges outside them, the goal
+  needs a joint beyond its limits (``JOINT_LIMITS``, the message names the
+  joint); otherwise the smallest singular value of the task Jacobian at the
+  best configuration tells ``SINGULAR`` (below ``singular_epsilon``) from
+  ``NOT_CONVERGED``.
 """
 
 from __future__ import annotations
@@ -24,7 +22,7 @@ import math
 
 import numpy as np
 
-from .result import REASON_ITERATION_LIMIT, REASON_JOINT_LIMITS, REASON_SINGULAR, REASON_UNREACHABLE
+from .result import IKFailure
 
 __all__ = ["Reach", "classify_failure", "limit_text", "sigma_min"]
 
@@ -78,7 +76,10 @@ class Reach:
         return float(np.linalg.norm(self.wrist_point(T_goal) - self.shoulder))
 
     def check(self, rows):
-        """Reason why the goal (4x4 nested lists, m) is beyond the reach, ``""`` if it is not."""
+        """Reason why the goal (4x4 nested lists, m) is beyond the reach, ``""`` if it is not.
+
+        The reason starts with :attr:`IKFailure.UNREACHABLE`'s value.
+        """
         (r00, r01, r02, px), (r10, r11, r12, py), (r20, r21, r22, pz) = rows[0], rows[1], rows[2]
         cx, cy, cz = self.wrist_in_goal
         sx, sy, sz = self.shoulder_xyz
@@ -87,8 +88,9 @@ class Reach:
         wz = pz + r20 * cx + r21 * cy + r22 * cz - sz
         distance = math.sqrt(wx * wx + wy * wy + wz * wz)
         if self.wrist_fixed and distance > self.max_reach * (1.0 + 1e-9):
-            return (f"{REASON_UNREACHABLE}: the wrist centre would be {distance * 1000.0:.1f} mm from the "
-                    f"shoulder, beyond the maximum reach of {self.max_reach * 1000.0:.1f} mm")
+            return IKFailure.UNREACHABLE.reason(
+                f"the wrist centre would be {distance * 1000.0:.1f} mm from the shoulder, "
+                f"beyond the maximum reach of {self.max_reach * 1000.0:.1f} mm")
         return ""
 
 
@@ -129,9 +131,10 @@ def classify_failure(newton, best, goal, free, has_elbow, elbow, max_iterations,
     Returns
     -------
     tuple
-        ``(attempt, reason)``: with ``reason == ""`` the attempt is a solution
-        found after all (by the run without limits, which came out inside
-        them); otherwise ``attempt`` is ``best`` and ``reason`` says why.
+        ``(attempt, failure, reason)``: with ``failure`` None the attempt is a
+        solution found after all (by the run without limits, which came out
+        inside them); otherwise ``attempt`` is ``best``, ``failure`` an
+        :class:`IKFailure` and ``reason`` the message.
     """
     lower, upper = newton.lower, newton.upper
     # Would the goal be reached without the joint limits?
@@ -139,15 +142,15 @@ def classify_failure(newton, best, goal, free, has_elbow, elbow, max_iterations,
     if loose.converged:
         outside = [i for i in range(newton.n) if not lower[i] <= loose.q[i] <= upper[i]]
         if not outside:
-            return loose, ""
+            return loose, None, ""
         details = "; ".join(limit_text(joint_names[i], loose.q[i], lower[i], upper[i]) for i in outside)
-        return best, f"{REASON_JOINT_LIMITS}: the solution found needs {details}"
+        return best, IKFailure.JOINT_LIMITS, IKFailure.JOINT_LIMITS.reason(f"the solution found needs {details}")
+    distance = f"{best.position * 1000.0:.3f} mm / {math.degrees(best.orientation):.3f} deg from the goal"
     sigma = sigma_min(newton.kernel, best.q, free, has_elbow)
     if sigma < newton.singular_epsilon:
-        reason = (f"{REASON_SINGULAR}: stopped at a singular configuration "
-                  f"(smallest singular value {sigma:.2g}) "
-                  f"{best.position * 1000.0:.3f} mm / {math.degrees(best.orientation):.3f} deg from the goal")
+        failure = IKFailure.SINGULAR
+        details = f"stopped at a singular configuration (smallest singular value {sigma:.2g}) {distance}"
     else:
-        reason = (f"{REASON_ITERATION_LIMIT}: no convergence in {attempts} attempts; best "
-                  f"{best.position * 1000.0:.3f} mm / {math.degrees(best.orientation):.3f} deg from the goal")
-    return best, reason
+        failure = IKFailure.NOT_CONVERGED
+        details = f"no convergence in {attempts} attempts; best {distance}"
+    return best, failure, failure.reason(details)

@@ -1,26 +1,48 @@
-"""Result of an inverse kinematics request and the reasons a request fails."""
+"""Result of an inverse kinematics request and the kinds of failure."""
 
 from __future__ import annotations
 
+import enum
 import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
-__all__ = [
-    "REASON_UNREACHABLE",
-    "REASON_JOINT_LIMITS",
-    "REASON_SINGULAR",
-    "REASON_ITERATION_LIMIT",
-    "REASONS",
-    "IKSolution",
-]
+__all__ = ["IKFailure", "IKSolution"]
 
-REASON_UNREACHABLE = "unreachable"
-REASON_JOINT_LIMITS = "joint limits"
-REASON_SINGULAR = "singular"
-REASON_ITERATION_LIMIT = "iteration limit"
-REASONS = (REASON_UNREACHABLE, REASON_JOINT_LIMITS, REASON_SINGULAR, REASON_ITERATION_LIMIT)
+
+class IKFailure(enum.Enum):
+    """Why an inverse kinematics request has no solution.
+
+    The value is the word the human-readable ``IKSolution.reason`` starts with
+    (``"<value>: <details>"``).
+
+    Attributes
+    ----------
+    UNREACHABLE
+        The goal is beyond the arm's reach: the wrist centre it implies is
+        farther from the shoulder centre than the links between them reach
+        (checked before iterating), or every joint is fixed and the goal is
+        missed.
+    JOINT_LIMITS
+        A fixed joint value is outside its limits, or the only solution found
+        needs a joint outside its limits (the message names the joint).
+    SINGULAR
+        The iteration ended at a singular configuration without reaching the
+        goal (typically a goal at the boundary of the workspace).
+    NOT_CONVERGED
+        No attempt converged, away from any singularity (the attempts ran
+        out of iterations or stopped making progress).
+    """
+
+    UNREACHABLE = "unreachable"
+    JOINT_LIMITS = "joint limits"
+    SINGULAR = "singular"
+    NOT_CONVERGED = "iteration limit"
+
+    def reason(self, details):
+        """The human-readable reason ``"<value>: <details>"``."""
+        return f"{self.value}: {details}"
 
 
 @dataclass
@@ -43,8 +65,10 @@ class IKSolution:
     elbow_residual_deg : float
         ``|wrap(elbow_goal - elbow(q))|``, deg; NaN when there is no elbow task.
     reason : str
-        ``""`` on success, otherwise one of :data:`REASONS` followed by
+        ``""`` on success, otherwise the value of :attr:`failure` followed by
         ``": "`` and a human-readable explanation.
+    failure : IKFailure or None
+        The kind of failure; ``None`` exactly when ``success``.
     restarts : int
         Attempts after the first one (seed library entries, then random
         restarts); 0 when the first attempt converged.
@@ -60,13 +84,13 @@ class IKSolution:
     orientation_residual_deg: float
     elbow_residual_deg: float = math.nan
     reason: str = ""
+    failure: IKFailure | None = None
     restarts: int = 0
     elbow_offset_mm: float = field(default=math.nan, repr=False)
 
-    @property
-    def category(self):
-        """The failure category (one of :data:`REASONS`), ``""`` on success."""
-        return self.reason.split(":", 1)[0] if self.reason else ""
+    def __post_init__(self):
+        if self.success != (self.failure is None):
+            raise ValueError(f"an IK solution with success={self.success} cannot have failure={self.failure}")
 
     @property
     def q_deg(self):

@@ -10,7 +10,7 @@ from dexter_model.kernel import FusedKernel
 from dexter_model.pose import pose_to_transform
 
 from .failure import Reach, classify_failure, limit_text
-from .result import REASON_JOINT_LIMITS, REASON_UNREACHABLE, IKSolution
+from .result import IKFailure, IKSolution
 from .seeds import SeedLibrary
 from .step import Newton
 
@@ -212,12 +212,13 @@ class IKSolver:
             q[i] = v
         bad = [i for i, v in fixed.items() if not lower[i] <= v <= upper[i]]
         if bad:
-            reason = REASON_JOINT_LIMITS + ": " + "; ".join(self._limit_text(i, fixed[i]) for i in bad)
-            return self._result(self._attempt_at(q, goal, has_elbow, elbow), False, 0, 0, reason, clamp=True)
+            reason = IKFailure.JOINT_LIMITS.reason("; ".join(self._limit_text(i, fixed[i]) for i in bad))
+            return self._result(self._attempt_at(q, goal, has_elbow, elbow), IKFailure.JOINT_LIMITS, 0, 0, reason,
+                                clamp=True)
         # Fast failure for goals beyond the reach (wrist centre W = p + R c).
         reason = self.reach.check(rows)
         if reason:
-            return self._result(self._attempt_at(q, goal, has_elbow, elbow), False, 0, 0, reason)
+            return self._result(self._attempt_at(q, goal, has_elbow, elbow), IKFailure.UNREACHABLE, 0, 0, reason)
         if fixed:
             key = tuple(sorted(fixed))
             free = self._free_cache.get(key)
@@ -230,16 +231,17 @@ class IKSolver:
         if not free:  # every joint fixed: only check the goal
             attempt = self.newton.iterate(q, goal, free, has_elbow, elbow, 0)
             if attempt.converged:
-                return self._result(attempt, True, 0, 0, "")
-            return self._result(attempt, False, 0, 0, f"{REASON_UNREACHABLE}: every joint is fixed and the "
-                                f"goal is {attempt.position * 1000.0:.3f} mm / "
-                                f"{math.degrees(attempt.orientation):.3f} deg away")
+                return self._result(attempt, None, 0, 0, "")
+            reason = IKFailure.UNREACHABLE.reason(
+                f"every joint is fixed and the goal is {attempt.position * 1000.0:.3f} mm / "
+                f"{math.degrees(attempt.orientation):.3f} deg away")
+            return self._result(attempt, IKFailure.UNREACHABLE, 0, 0, reason)
         if q0 is None and library is not None:
             q = self._library_starts(rows, has_elbow, elbow, fixed, 1)[0]
         attempt = self.newton.iterate(q, goal, free, has_elbow, elbow, iters)
         total = attempt.iterations
         if attempt.converged:
-            return self._result(attempt, True, total, 0, "")
+            return self._result(attempt, None, total, 0, "")
         best = attempt
         # Restarts: the next library entries, then uniform random joint vectors.
         starts = []
@@ -262,14 +264,14 @@ class IKSolver:
             attempt = self.newton.iterate(start, goal, free, has_elbow, elbow, iters)
             total += attempt.iterations
             if attempt.converged:
-                return self._result(attempt, True, total, used, "")
+                return self._result(attempt, None, total, used, "")
             if attempt.merit < best.merit:
                 best = attempt
-        attempt, reason = classify_failure(self.newton, best, goal, free, has_elbow, elbow, iters, 1 + used,
-                                           self.model.joint_names)
-        if not reason:  # the run without the limits found a solution inside them
-            return self._result(attempt, True, total + attempt.iterations, used, "")
-        return self._result(attempt, False, total, used, reason)
+        attempt, failure, reason = classify_failure(self.newton, best, goal, free, has_elbow, elbow, iters,
+                                                    1 + used, self.model.joint_names)
+        if failure is None:  # the run without the limits found a solution inside them
+            return self._result(attempt, None, total + attempt.iterations, used, "")
+        return self._result(attempt, failure, total, used, reason)
 
     def solve_pose(self, p, elbow_deg=None, j0_deg=None, q0_deg=None, **kwargs):
         """:meth:`solve` in Dexter units.
@@ -321,18 +323,20 @@ class IKSolver:
         attempt.merit = math.inf
         return attempt
 
-    def _result(self, attempt, success, iterations, restarts, reason, clamp=False):
+    def _result(self, attempt, failure, iterations, restarts, reason, clamp=False):
+        """The IKSolution of an attempt: a success when ``failure`` is None."""
         q = np.array(attempt.q, dtype=float)
         if clamp:
             q = np.clip(q, self.model.limits.lower, self.model.limits.upper)
         return IKSolution(
             q=q,
-            success=success,
+            success=failure is None,
             iterations=iterations,
             position_residual_mm=attempt.position * 1000.0,
             orientation_residual_deg=math.degrees(attempt.orientation),
             elbow_residual_deg=math.degrees(attempt.elbow),
             reason=reason,
+            failure=failure,
             restarts=restarts,
             elbow_offset_mm=attempt.offset * 1000.0,
         )
