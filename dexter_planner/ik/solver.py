@@ -43,8 +43,9 @@ class IKSolver:
     damping_gain : float
         Error-dependent part: ``lambda^2 += damping_gain |e|^2`` (default 0.05).
     singular_epsilon, singular_damping : float
-        Damped least squares near singularities (seed 000): when the smallest
-        singular value of the task Jacobian is below ``singular_epsilon``,
+        Damped least squares near singularities (seed 000): when a step is
+        larger than ``|r| / singular_epsilon`` (which proves that the smallest
+        singular value of the task Jacobian is below ``singular_epsilon``),
         ``lambda^2 += singular_damping^2 (1 - (sigma / epsilon)^2)``
         (defaults 0.02 and 0.02).
     singular_step : float

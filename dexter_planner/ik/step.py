@@ -14,12 +14,18 @@ Choices (the parameters are those of :class:`dexter_planner.ik.IKSolver`):
   ``damping_gain`` = 0.05): larger while the error is large (far from the
   goal), negligible near a solution, so that the last iterations converge
   quadratically. Near a singularity (seed 000) a step comes out large with
-  ``|dq| > |e| / epsilon``, which means ``sigma_min(J) < epsilon``; then the
-  smallest singular value is measured and the classic damped least squares
-  applied, ``lambda^2 += lambda_max^2 (1 - (sigma_min / epsilon)^2)``
-  (``epsilon`` = ``lambda_max`` = 0.02). Small steps near a singular solution
-  stay undamped so that the iteration still converges onto it. Each step is
-  finally limited to ``max_step`` = 0.5 rad per joint.
+  ``|dq| > |r| / epsilon`` (Euclidean norms; ``r = e - J dq0`` the
+  right-hand side the step solves, ``e`` without null-space motion), which
+  proves ``sigma_min(J) < epsilon`` since ``|dq| <= |r| / sigma_min``; only
+  then is the smallest singular value measured and the classic damped least
+  squares applied, ``lambda^2 += lambda_max^2 (1 - (sigma_min / epsilon)^2)``
+  (``epsilon`` = ``lambda_max`` = 0.02). A step in proportion to the error
+  is left alone even where ``sigma_min < epsilon``: the error then does not
+  point along the weak direction, and damping would only slow the strong
+  ones. Steps whose largest joint change is below ``singular_step`` = 0.1 rad
+  are never damped for singularity, so that the iteration still converges
+  onto a solution near a singularity. Each step is finally limited to
+  ``max_step`` = 0.5 rad per joint.
 - Null space criterion (seeds 000/002: ``dq0`` = gradient of a joint-limit
   distance criterion): ``w(q) = -1/2 sum_i max(0, |q_i - mid_i| - (1 - z) h_i)^2``
   (``h_i`` half the range of joint i, ``z`` = ``null_zone`` = 0.2) and
@@ -292,22 +298,23 @@ class Newton:
         rhs = e - _dot(_array(z), Jt) if z is not None else e
         A = _dot(Jt.T, Jt)
         A.flat[:: m + 1] += lam2
-        # A is symmetric positive definite (lam2 > 0): a Cholesky solve. A failed
-        # factorisation (info > 0) is taken as a singular step.
+        # A is symmetric positive definite when lam2 > 0: a Cholesky solve.
         _, x, info = _dposv(A, rhs)
         dq = _dot(Jt, x).tolist()
-        peak = max(map(abs, dq)) if info == 0 else math.nan
-        if not peak <= self.singular_step or peak * self.singular_epsilon > math.sqrt(merit):
-            if not peak <= self.singular_step:  # also NaN
-                # A large step with |dq| > |e| / epsilon means sigma_min < epsilon: damped least
-                # squares (seed 000). Small steps near a singular solution stay undamped so that
-                # the iteration still converges onto it.
-                A = _dot(Jt.T, Jt)
-                smin2 = max(float(np.linalg.eigvalsh(A)[0]), 0.0)
-                eps2 = self.singular_epsilon ** 2
-                extra = self.singular_damping2 * (1.0 - smin2 / eps2) if smin2 < eps2 else 0.0
-                A.flat[:: m + 1] += lam2 + extra + 1e-12
-                dq = _dot(Jt, np.linalg.solve(A, rhs)).tolist()
+        # Singularity test (seed 000): the damping only shrinks the step, so |dq| <= |r| / sigma_min
+        # for the right-hand side r (the task error e less J z); a step with |dq| > |r| / epsilon
+        # therefore proves sigma_min < epsilon. Only then is sigma_min measured and the classic damped
+        # least squares applied. Steps whose largest joint change is below singular_step are never
+        # damped, so that the iteration still converges onto a solution near a singularity. A failed
+        # factorisation (info > 0: J J^T + lambda^2 I singular) and NaN count as singular.
+        if info or (not max(map(abs, dq)) <= self.singular_step
+                    and not math.hypot(*dq) * self.singular_epsilon <= math.sqrt(float(_dot(rhs, rhs)))):
+            A = _dot(Jt.T, Jt)
+            smin2 = max(float(np.linalg.eigvalsh(A)[0]), 0.0)
+            eps2 = self.singular_epsilon ** 2
+            extra = self.singular_damping2 * (1.0 - smin2 / eps2) if smin2 < eps2 else 0.0
+            A.flat[:: m + 1] += lam2 + extra + 1e-12
+            dq = _dot(Jt, np.linalg.solve(A, rhs)).tolist()
         if z is not None:
             dq = [a + b for a, b in zip(dq, z)]
         return dq
