@@ -102,3 +102,17 @@ def test_step_without_singularity_is_the_levenberg_marquardt_step(newton):
     lam2, merit = lam2_of(newton, e)
     dq = np.array(newton.step(J.T.copy(), e, None, lam2, merit))
     np.testing.assert_allclose(dq, lm_step(J, e, lam2), rtol=1e-9, atol=1e-15)
+
+
+def test_sigma_min_of_an_overdetermined_task(newton):
+    # 3 free joints for 7 task rows (joints fixed): J J^T has four zero eigenvalues, the smallest
+    # singular value of J is the third one (0.01), and the damping follows it
+    J, U, V = jacobian([1.0, 0.9, 0.01], k=3)
+    J = np.vstack([J, np.zeros((4, 3))])
+    U = np.vstack([U, np.zeros((4, 3))])
+    e = 0.01 * U[:, 2]
+    lam2, merit = lam2_of(newton, e)
+    dq = np.array(newton.step(J.T.copy(), e, None, lam2, merit))
+    extra = EPSILON ** 2 * (1.0 - (0.01 / EPSILON) ** 2)
+    expected = 0.01 / (0.01 ** 2 + lam2 + extra + 1e-12) * 0.01 * V[:, 2]
+    np.testing.assert_allclose(dq, expected, rtol=1e-9, atol=1e-15)

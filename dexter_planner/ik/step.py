@@ -310,7 +310,9 @@ class Newton:
         if info or (not max(map(abs, dq)) <= self.singular_step
                     and not math.hypot(*dq) * self.singular_epsilon <= math.sqrt(float(_dot(rhs, rhs)))):
             A = _dot(Jt.T, Jt)
-            smin2 = max(float(np.linalg.eigvalsh(A)[0]), 0.0)
+            # sigma_min^2: the smallest eigenvalue of the smaller Gram matrix (J J^T has m - k
+            # zero eigenvalues when fewer joints than task rows are free)
+            smin2 = max(float(np.linalg.eigvalsh(A if m <= Jt.shape[0] else _dot(Jt, Jt.T))[0]), 0.0)
             eps2 = self.singular_epsilon ** 2
             extra = self.singular_damping2 * (1.0 - smin2 / eps2) if smin2 < eps2 else 0.0
             A.flat[:: m + 1] += lam2 + extra + 1e-12
