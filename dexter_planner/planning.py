@@ -15,9 +15,11 @@ from dexter_model.motion_state import ErrorCode
 from dexter_model.pose import rotation_error, wrap_angle
 
 from .cartesian import CartesianLine
+from .ik import IKFailure
 from .settings import PROFILES, PlannerSettings
 from .timing import QUINTIC_PEAK_VELOCITY, scaled_limits, time_scale_factor
 from .trajectory import Quintic, Trapezoidal
+
 
 @dataclass
 class Plan:
@@ -39,6 +41,9 @@ class Plan:
         Kinematic time-scaling factor applied (1 = none).
     error_code : ErrorCode
         ``SUCCESSFUL``, ``INVALID_GOAL`` (the request itself is wrong) or ``PLANNING_FAILED``.
+    ik_failure : dexter_planner.ik.IKFailure or None
+        Why the inverse kinematics failed when that is why planning failed
+        (the goal pose, or a sample along a Cartesian path); else None.
     """
 
     success: bool
@@ -50,6 +55,7 @@ class Plan:
     summary: str = ""
     time_scale: float = 1.0
     error_code: ErrorCode = ErrorCode.SUCCESSFUL
+    ik_failure: IKFailure | None = None
 
     @property
     def duration(self):
@@ -57,8 +63,8 @@ class Plan:
         return float(self.times[-1]) if self.times.size else 0.0
 
 
-def _failure(reason, error_code=ErrorCode.PLANNING_FAILED):
-    return Plan(success=False, reason=reason, error_code=error_code)
+def _failure(reason, error_code=ErrorCode.PLANNING_FAILED, ik_failure=None):
+    return Plan(success=False, reason=reason, error_code=error_code, ik_failure=ik_failure)
 
 
 def _sample_times(duration, period):
@@ -164,7 +170,7 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
     T_goal = np.asarray(T_goal, dtype=float)
     goal = ik.solve(T_goal, elbow=elbow_goal, q0=q_start, j0=j0_goal)
     if not goal.success:
-        return _failure(f"goal pose cannot be reached: {goal.reason}")
+        return _failure(f"goal pose cannot be reached: {goal.reason}", ik_failure=goal.failure)
     T_start = model.fk(q_start)
     elbow_start = model.elbow_angle(q_start)
     elbow_delta = wrap_angle(elbow_goal - elbow_start)
@@ -198,7 +204,8 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
         solution = ik.solve(T, elbow=elbow, q0=q, j0=j0, restarts=0)
         if not solution.success:
             along = 1000.0 * sample.s * line.length
-            return _failure(f"IK fails {along:.1f} mm along the line (s = {sample.s:.3f}): {solution.reason}")
+            return _failure(f"IK fails {along:.1f} mm along the line (s = {sample.s:.3f}): {solution.reason}",
+                            ik_failure=solution.failure)
         step = np.abs(solution.q - q).max()
         if k > 0 and step > settings.max_joint_step_rad:
             j = int(np.argmax(np.abs(solution.q - q)))
