@@ -34,10 +34,16 @@ def main():
     args = parser.parse_args()
     domain = isolate(BENCH_DOMAINS, probe=True)
     print(f"bench_faults: controller lost mid-move | {machine_line()} | ROS_DOMAIN_ID {domain}")
+    import rclpy
+
+    rclpy.init()
     runs = []
-    for mode in ("fast",) if args.quick else ("fast", "realtime"):
-        for how in ("kill", "freeze"):
-            runs.append(lose_controller(how, mode=mode, hold_s=10.0))
+    try:
+        for mode in ("fast",) if args.quick else ("fast", "realtime"):
+            for how in ("kill", "freeze"):
+                runs.append(lose_controller(how, mode=mode, hold_s=10.0))
+    finally:
+        rclpy.try_shutdown()
     rows = [[f.mode, f.how, f"{f.ee_speed_mm_s:.0f}", f"{f.travel_mm:.2f}", f"{f.allowed_mm:.2f}",
              f"{f.lag_mm:.2f}", f"{f.ramp_distance_mm:.2f}", f"{f.rebound_mm:.4f}", f"{f.hold_drift_mm:.5f}",
              f.watchdog_trips, f.dropped_commands, "failed" if not f.success else "SUCCEEDED",

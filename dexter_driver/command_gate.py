@@ -76,7 +76,7 @@ class CommandGate:
         # The controller's last command of a motion (a hold at its end) may come after the motion's
         # final status has been handled: it is still that motion's.
         final_hold = (msg.mode == JointCommand.MODE_HOLD and active == 0 and msg.motion_id != 0
-                      and msg.motion_id == self.book.last_closed_id())
+                      and msg.motion_id == self.book.last_closed_id() and msg.motion_id != self.last_final_hold)
         if msg.motion_id != active and not final_hold:
             self._drop(DropReason.NOT_THE_RUNNING_MOTION, f"motion {msg.motion_id}, running {active}")
             return False

@@ -1,0 +1,93 @@
+"""The driver's command gate: a joint_command reaches the servo core only if it could be the controller's."""
+
+import numpy as np
+import pytest
+from builtin_interfaces.msg import Time
+
+from dexter_common.drops import DropCounter, DropReason
+from dexter_driver.command_gate import CommandGate
+from dexter_driver.hardware.core import DriverCore
+from dexter_driver.motion import MotionBook
+from dexter_interfaces.msg import JointCommand, MotionRequest, MotionStatus
+from dexter_model import RobotModel
+
+MODEL = RobotModel.from_yaml("dexter")
+N = MODEL.n
+
+
+@pytest.fixture
+def gate():
+    core = DriverCore(MODEL)
+    book = MotionBook()
+    record = book.open(MotionRequest.TYPE_JOINT, True, 1e9)
+    record.request = MotionRequest(motion_id=record.motion_id)
+    drops = DropCounter()
+    g = CommandGate(core, book, 0, drops, allow_direct_commands=False, max_jump=np.radians(5.0))
+    g.latest_state_ns = 8_000_000
+    yield g, core, book, record.motion_id, drops
+    core.close()
+
+
+def command(motion_id, stamp_ns, position, mode=JointCommand.MODE_TRACK):
+    position = np.atleast_2d(position)
+    return JointCommand(stamp=Time(sec=0, nanosec=stamp_ns), motion_id=motion_id, mode=mode,
+                        sample_times=[0.004 * k for k in range(position.shape[0])],
+                        position=position.ravel().tolist(), velocity=[0.0] * position.size,
+                        effort=[0.0] * position.size)
+
+
+def test_a_command_of_the_running_motion_is_applied_once(gate):
+    g, core, _, motion, drops = gate
+    q = core.measurement().position
+    assert g.apply(command(motion, 4_000_000, q))
+    assert not g.apply(command(motion, 4_000_000, q))  # the same stamp again: a replay
+    assert drops.count(reason=DropReason.STALE_STAMP) == 1
+
+
+@pytest.mark.parametrize("case, reason", [
+    ("other motion", DropReason.NOT_THE_RUNNING_MOTION),
+    ("future", DropReason.FUTURE_STAMP),
+    ("jump", DropReason.JUMP),
+    ("nan", DropReason.MALFORMED),
+    ("short", DropReason.MALFORMED),
+    ("outside limits", DropReason.MALFORMED),
+])
+def test_a_command_that_cannot_be_the_controllers_is_dropped_and_counted(gate, case, reason):
+    g, core, _, motion, drops = gate
+    q = core.measurement().position.copy()
+    msg = {
+        "other motion": command(motion + 7, 4_000_000, q),
+        "future": command(motion, 12_000_000, q),
+        "jump": command(motion, 4_000_000, q + np.radians(6.0)),
+        "nan": command(motion, 4_000_000, np.full(N, np.nan)),
+        "short": JointCommand(stamp=Time(sec=0, nanosec=4_000_000), motion_id=motion, sample_times=[0.0],
+                              position=[0.0] * 7, velocity=[0.0] * 7, effort=[0.0] * 7),
+        "outside limits": command(motion, 4_000_000, np.where(np.arange(N) == 1, MODEL.limits.upper[1] + 0.01, q)),
+    }[case]
+    if case == "outside limits":
+        g.max_jump = np.radians(180.0)  # far from the measured J1: only the limit check refuses it
+    assert not g.apply(msg)
+    assert drops.count(topic="joint_command", reason=reason) == 1
+    assert not core.tracking and g.last_stamp_ns == -1  # nothing reached the core
+
+
+def test_direct_commands_are_opt_in(gate):
+    g, core, book, _, drops = gate
+    book.stop("test")
+    q = core.measurement().position
+    assert not g.apply(command(0, 4_000_000, q))
+    assert drops.count(reason=DropReason.DIRECT_COMMANDS_OFF) == 1
+    g.allow_direct_commands = True
+    assert g.apply(command(0, 4_000_000, q))
+
+
+def test_the_final_hold_of_the_motion_just_ended_is_applied_once(gate):
+    g, core, book, motion, drops = gate
+    q = core.measurement().position
+    assert g.apply(command(motion, 4_000_000, q))
+    book.update(MotionStatus(motion_id=motion, state=MotionStatus.SUCCEEDED, stamp=Time(sec=0, nanosec=4_000_000)))
+    hold = command(motion, 8_000_000, q, mode=JointCommand.MODE_HOLD)
+    assert g.apply(hold) and g.final_hold == motion
+    g.latest_state_ns = 12_000_000
+    assert not g.apply(command(motion, 12_000_000, q, mode=JointCommand.MODE_HOLD))
+    assert drops.count(reason=DropReason.NOT_THE_RUNNING_MOTION) == 1
