@@ -161,9 +161,11 @@ class Tracker:
 
         The one place where the ``controller`` section becomes a :class:`Tracker` (node, closed loop,
         tests). ``overrides`` are settings of :class:`~dexter_control.settings.ControllerSettings` by
-        name (the node's parameters); ``tolerances`` replace those of the section.
+        name (the node's parameters; None keeps the configured value); ``tolerances`` replace those of
+        the section.
         """
         config = model.config if config is None else config
+        overrides = {name: value for name, value in overrides.items() if value is not None}
         if tolerances is None:
             tolerances = Tolerances.from_config(config["controller"], model.joint_names)
         return cls.from_settings(model, dynamics, ControllerSettings.from_config(config, **overrides), tolerances)

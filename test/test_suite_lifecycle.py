@@ -1,4 +1,4 @@
-"""Suite life cycle: determinism from a fresh start, missing and restarted nodes."""
+"""Suite life cycle: missing and restarted nodes (determinism from a fresh start: test_suite_replay)."""
 
 import time
 
@@ -9,7 +9,7 @@ from sensor_msgs.msg import JointState
 from dexter_interfaces.msg import MotionStatus
 from dexter_interfaces.srv import ReadArmQ
 from dexter_model import RobotModel
-from dexter_testing.client import RosClient, diagnostic_values, stamp_s, wait_until
+from dexter_testing.client import diagnostic_values, stamp_s, wait_until
 from dexter_testing.processes import NodeProcess
 from dexter_testing.suite import Suite, move_arm_q
 
@@ -19,32 +19,6 @@ HOME_DEG = MODEL.to_user(MODEL.home)
 
 def read_q(client):
     return np.array(client.call(ReadArmQ, "/dexter/read_arm_q").q)
-
-
-def run_fresh_move():
-    """A fresh suite (simulation paused while idle), one move, its joint states; then everything stops."""
-    suite = Suite(driver_params={"fast_idle_rtf": 0.0})
-    client = RosClient("determinism_client")
-    try:
-        states = client.collect(JointState, "/dexter/joint_states")
-        statuses = client.collect(MotionStatus, "/dexter/motion_status")
-        suite.wait_ready(client)
-        response = move_arm_q(client, HOME_DEG + [10.0, -5.0, 8.0, 0.0, 6.0, 0.0, -7.0, 4.0])
-        assert response.success, response.message
-        wait_until(lambda: any(s.state == MotionStatus.SUCCEEDED for s in statuses), 30, what="status")
-        end = [stamp_s(s) for s in statuses if s.state == MotionStatus.SUCCEEDED][0]
-        # Up to the state that completed the motion: afterwards the simulation pauses when it gets to it.
-        return [(m.header.stamp.sec, m.header.stamp.nanosec, tuple(m.position)) for m in states if stamp_s(m) <= end]
-    finally:
-        client.close()
-        suite.stop()
-
-
-def test_the_same_move_from_a_fresh_start_gives_bit_identical_joint_states(ros):
-    first = run_fresh_move()
-    second = run_fresh_move()
-    assert len(first) > 100
-    assert first == second
 
 
 def test_missing_controller_is_named_and_nothing_moves(ros, client):
