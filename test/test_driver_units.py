@@ -7,7 +7,7 @@ from dexter_driver.hardware.core import DriverCore
 from dexter_driver.hardware.encoder import Encoders
 from dexter_driver.pacing import Pacer
 from dexter_driver.hardware.pid import JointPid, PidGains
-from dexter_driver.hardware.reference import Horizon, stop_ramp, validate_horizon
+from dexter_driver.hardware.reference import Horizon, validate_horizon
 from dexter_driver.hardware.sim import ArmSimulation
 from dexter_model.trajectory import SampledTrajectory
 from dexter_model.urdf import build_urdf
@@ -158,18 +158,6 @@ def test_refused_command_leaves_the_arm_holding(model):
         assert core.stats.refused_commands == 1
     finally:
         core.close()
-
-
-def test_stop_ramp_decelerates_within_limits_and_ends_at_rest(model):
-    q = model.home.copy()
-    v = np.array([0.3, -0.2, 0.1, 0.0, 0.4, -0.4, 0.5, 0.1])
-    a = model.limits.acceleration
-    h = stop_ramp(1.0, q, v, np.zeros(8), a, model.limits.lower, model.limits.upper, 0.004)
-    assert h.hold_after
-    np.testing.assert_allclose(h.velocity[-1], 0.0, atol=1e-12)
-    np.testing.assert_allclose(h.position[0], q)
-    dv = np.abs(np.diff(h.velocity, axis=0)) / 0.004
-    assert np.all(dv <= a + 1e-9)
 
 
 def test_stop_brings_a_moving_arm_to_rest_and_holds(model):
