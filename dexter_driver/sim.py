@@ -11,6 +11,7 @@ import math
 import numpy as np
 import pybullet
 
+from .display import require_display
 from .urdf import build_urdf, dh_fixed_transform, load_into_pybullet
 
 GRAVITY_M_S2 = 9.81
@@ -38,6 +39,8 @@ class ArmSimulation:
         self.n = model.n
         self.time_step = float(time_step)
         self.urdf = build_urdf(model, payload=payload)
+        if gui:
+            require_display()
         self.client = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
         pybullet.resetSimulation(physicsClientId=self.client)
         pybullet.setGravity(0.0, 0.0, -GRAVITY_M_S2, physicsClientId=self.client)

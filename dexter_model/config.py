@@ -38,13 +38,28 @@ def config_dir():
 
 
 def config_path(name_or_path="dexter"):
-    """Path of a configuration given a bare name (``"scara"``) or a file path."""
+    """Path of a configuration given a bare name (``"scara"``) or a file path.
+
+    A value with a ``.yaml``/``.yml`` suffix or a directory part is a file path;
+    anything else is a name in :func:`config_dir`.
+
+    Raises
+    ------
+    FileNotFoundError
+        The file does not exist; the message names the path looked at (and, for
+        a bare name, the names that exist).
+    """
     candidate = Path(name_or_path)
-    if candidate.suffix in (".yaml", ".yml") and candidate.is_file():
+    if candidate.suffix in (".yaml", ".yml") or len(candidate.parts) > 1:
+        if not candidate.is_file():
+            raise FileNotFoundError(f"configuration file not found: {candidate}")
         return candidate
-    path = config_dir() / f"{name_or_path}.yaml"
+    directory = config_dir()
+    path = directory / f"{name_or_path}.yaml"
     if not path.is_file():
-        raise FileNotFoundError(f"configuration '{name_or_path}' not found at {path}")
+        names = ", ".join(sorted(p.stem for p in directory.glob("*.yaml")))
+        raise FileNotFoundError(f"configuration '{name_or_path}' not found: no {path} (installed: {names}; "
+                                "or give the path of a .yaml file)")
     return path
 
 
