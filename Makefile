@@ -71,7 +71,7 @@ $(STAMPS)/interfaces.stamp: $(STAMPS)/requirements.stamp $(IFACE_SRCS)
 	    -DBUILD_TESTING=OFF
 	env -u AMENT_PREFIX_PATH -u CMAKE_PREFIX_PATH cmake --build $(IFACE_BUILD) -j$(JOBS)
 	cmake --install $(IFACE_BUILD) > $(IFACE_BUILD)/install.log
-	cd / && $(ABS_VENV)/bin/python -c "import dexter_interfaces.msg, dexter_interfaces.srv"
+	cd / && $(ABS_VENV)/bin/python -c "import dexter_interfaces.msg, dexter_interfaces.srv, dexter_interfaces.action"
 	@mkdir -p $(STAMPS) && touch $@
 
 # The package does not depend on the interfaces' build, only runs after it (no parallel

@@ -53,6 +53,11 @@ class MotionBook:
         self._cv = threading.Condition()
         self._next_id = 1
         self._current = None
+        self._open_listeners = []
+
+    def on_open(self, callback):
+        """Call ``callback(record)`` each time a motion is opened (in the opening thread, after the lock)."""
+        self._open_listeners.append(callback)
 
     # --- loop-thread queries ----------------------------------------------
 
@@ -107,7 +112,9 @@ class MotionBook:
             self._next_id += 1
             self._current = record
             self._cv.notify_all()
-            return record
+        for callback in self._open_listeners:
+            callback(record)
+        return record
 
     def _accept(self, record, state, message):
         record.state = state

@@ -43,6 +43,7 @@ from dexter_model.pose import pose_to_transform
 from .core import DriverCore
 from .loop import Pacer
 from .motion import TERMINAL_STATES, MotionBook
+from .move_action import MoveArmServer
 from .parameters import driver_parameters
 from .read_server import NODE_NAME as READ_SERVER_NODE
 from .readings import fill_read_arm_c, fill_read_arm_q
@@ -101,6 +102,9 @@ class DriverNode(Node):
         self.create_service(MoveArmC, "move_arm_c", self._move_arm_c, callback_group=group)
         self.create_service(MoveArmC7, "move_arm_c7", self._move_arm_c7, callback_group=group)
         self.create_service(Trigger, "stop", self._stop, callback_group=group)
+        self.move_action = MoveArmServer(self, self.model, self.book, callback_group=group, stop=self._stop,
+                                         moves={"q": self._move_arm_q, "c": self._move_arm_c, "c7": self._move_arm_c7},
+                                         measurement=self.core.measurement)
         self.create_timer(0.02, self._check_deadlines, callback_group=group)
         self.create_timer(1.0, self._publish_diagnostics, callback_group=group)
 
@@ -407,6 +411,7 @@ class DriverNode(Node):
         self._running = False
         self.book.wake()
         self._thread.join(timeout=2.0)
+        self.move_action.destroy()
         self._servo_node.destroy_node()
         self._stop_read_server()
         if self._share is not None:

@@ -14,20 +14,24 @@ find_package(rosidl_default_generators REQUIRED)
 find_package(builtin_interfaces REQUIRED)
 find_package(geometry_msgs REQUIRED)
 find_package(trajectory_msgs REQUIRED)
+find_package(action_msgs REQUIRED)
 
-# Every msg/*.msg and srv/*.srv file (re-globbed at build time when one is added or removed).
+# Every msg/*.msg, srv/*.srv and action/*.action file (re-globbed at build time when one is added or removed).
 file(GLOB msg_files RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" CONFIGURE_DEPENDS
   "${CMAKE_CURRENT_SOURCE_DIR}/msg/*.msg")
 file(GLOB srv_files RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" CONFIGURE_DEPENDS
   "${CMAKE_CURRENT_SOURCE_DIR}/srv/*.srv")
+file(GLOB action_files RELATIVE "${CMAKE_CURRENT_SOURCE_DIR}" CONFIGURE_DEPENDS
+  "${CMAKE_CURRENT_SOURCE_DIR}/action/*.action")
 list(SORT msg_files)
 list(SORT srv_files)
-# Actions (action/*.action) would also need action_msgs in DEPENDENCIES and in package.xml.
+list(SORT action_files)
 
 rosidl_generate_interfaces(${PROJECT_NAME}
   ${msg_files}
   ${srv_files}
-  DEPENDENCIES builtin_interfaces geometry_msgs trajectory_msgs
+  ${action_files}
+  DEPENDENCIES builtin_interfaces geometry_msgs trajectory_msgs action_msgs
 )
 
 # The PyPI wheels' CMake exports (e.g. <pkg>__rosidl_generator_py) carry the include

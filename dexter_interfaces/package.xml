@@ -4,7 +4,7 @@
   <name>dexter_interfaces</name>
   <version>0.1.0</version>
   <description>Messages and services of the Dexter arm driver suite (read_arm_q, read_arm_c,
-    move_arm_q, move_arm_c, move_arm_c7; motion_request, planned_trajectory, joint_command,
+    move_arm_q, move_arm_c, move_arm_c7; the MoveArm action; motion_request, planned_trajectory, joint_command,
     motion_status).</description>
   <maintainer email="maintainers@dexter-robotics.org">Dexter maintainers</maintainer>
   <license>Apache-2.0</license>
@@ -15,6 +15,7 @@
   <depend>builtin_interfaces</depend>
   <depend>geometry_msgs</depend>
   <depend>trajectory_msgs</depend>
+  <depend>action_msgs</depend>
 
   <exec_depend>rosidl_default_runtime</exec_depend>
 
