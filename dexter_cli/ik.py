@@ -17,42 +17,33 @@ not exist, such as the elbow residual of a pose-only task, are ``null``).
 
 ``--stdin`` reads JSON lines ``{"p": [x, y, z, phi, theta, psi], "elbow": e,
 "j0": j}`` (``elbow`` and ``j0`` optional) and prints one JSON result per
-line, each solve warm-started from the previous solution. A line that cannot
-be used gives ``{"success": false, "line": n, "error": "..."}``.
+line. Each line is solved on its own (cold: the solver's seed library), so
+unrelated poses cost what a single solve costs; ``--chain`` warm-starts each
+solve from the previous line's solution instead, for the points of a path
+(close poses). A line that cannot be used gives ``{"success": false, "line":
+n, "error": "..."}``.
 
 Exit codes: 0 solved; 1 understood but not solvable (unreachable pose, joint
 limits, ...); 2 bad input (with ``--stdin``: any bad line).
 """
 
-import argparse
 import json
 import math
 import sys
 import time
 
-from dexter_planner.ik import IKSolver
-
-from .common import load_model, parse_numbers
+from .common import finite_float, load_model, parse_numbers
 
 
 _SOLVERS = {}  # config name -> IKSolver (building one takes ~0.1 s: its seed library)
 
 
 def _solver(model, config):
+    from dexter_planner.ik import IKSolver
+
     if config not in _SOLVERS:
         _SOLVERS[config] = IKSolver(model)
     return _SOLVERS[config]
-
-
-def _finite_float(text):
-    """argparse type: a finite float."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"'{text}' is not a number") from None
-    if not math.isfinite(value):
-        raise argparse.ArgumentTypeError(f"'{text}' is not a finite number")
-    return value
 
 
 def add_parser(sub):
@@ -65,12 +56,15 @@ def add_parser(sub):
         epilog="exit codes: 0 solved; 1 no solution (the reason on stderr, or in the JSON); 2 bad input",
     )
     parser.add_argument("p", nargs="*", metavar="P", help="pose x y z (mm) phi theta psi (deg)")
-    parser.add_argument("--elbow", type=_finite_float, metavar="E", help="elbow angle, deg (default: pose only)")
-    parser.add_argument("--j0", type=_finite_float, metavar="J", help="keep J0 at this value, deg (move_arm_c7)")
+    parser.add_argument("--elbow", type=finite_float, metavar="E", help="elbow angle, deg (default: pose only)")
+    parser.add_argument("--j0", type=finite_float, metavar="J", help="keep J0 at this value, deg (move_arm_c7)")
     parser.add_argument("--q0", nargs="+", metavar="Q",
                         help="start configuration J0..J7, deg (warm start; put it after the pose)")
     parser.add_argument("--json", action="store_true", help="print one JSON object")
-    parser.add_argument("--stdin", action="store_true", help="read JSON lines {\"p\": [...], \"elbow\": e, \"j0\": j}")
+    parser.add_argument("--stdin", action="store_true",
+                        help="read JSON lines {\"p\": [...], \"elbow\": e, \"j0\": j}, each solved on its own")
+    parser.add_argument("--chain", action="store_true",
+                        help="with --stdin: warm-start each line from the previous solution (points of a path)")
     parser.set_defaults(run=run, subparser=parser)
 
 
@@ -115,7 +109,9 @@ def run(args, parser):
     if args.stdin:
         if args.p or args.elbow is not None or args.j0 is not None:
             sub.error("--stdin reads the poses from standard input: give no pose, --elbow or --j0")
-        return _run_stdin(model, _solver(model, args.config))
+        return _run_stdin(model, _solver(model, args.config), chain=args.chain)
+    if args.chain:
+        sub.error("--chain is for --stdin (it warm-starts each line from the one before)")
     p = parse_numbers(sub, args.p, 6, "ik pose")
     q0 = parse_numbers(sub, args.q0, model.n, "--q0") if args.q0 is not None else None
     if args.j0 is not None:
@@ -168,7 +164,7 @@ def _parse_line(model, text):
     return p, elbow, j0
 
 
-def _run_stdin(model, solver):
+def _run_stdin(model, solver, chain=False):
     code = 0
     q_prev = None
     for number, text in enumerate(sys.stdin, start=1):
@@ -183,8 +179,8 @@ def _run_stdin(model, solver):
         solution, elapsed = _solve(solver, model, p, elbow, j0, q_prev)
         out = _result_object(model, solution, elapsed)
         print(json.dumps(out, allow_nan=False), flush=True)
-        if solution.success:
+        if not solution.success:
+            code = code or 1
+        elif chain:
             q_prev = out["q"]
-        elif code == 0:
-            code = 1
     return code

@@ -114,7 +114,7 @@ def test_bad_input_exits_2(capsys, args, message):
     assert message in err
 
 
-def test_stdin_batch_warm_starts_and_reports_bad_lines(model):
+def test_stdin_batch_chained_warm_starts_and_reports_bad_lines(model):
     lines = [
         {"p": [float(v) for v in HOME_POSE], "elbow": 90.0},
         {"p": [531.0, -580.0, 1.0, 75.5, 90.0, 90.0], "elbow": 90.5},
@@ -126,7 +126,7 @@ def test_stdin_batch_warm_starts_and_reports_bad_lines(model):
         {"p": [531.0, -580.0, 1.0, 75.5, 90.0, 90.0]},
     ]
     text = "\n".join(line if isinstance(line, str) else json.dumps(line) for line in lines) + "\n"
-    result = run_console("ik", "--stdin", stdin=text)
+    result = run_console("ik", "--stdin", "--chain", stdin=text)
     assert result.returncode == 2, result.stderr
     out = [json.loads(line) for line in result.stdout.strip().splitlines()]
     assert len(out) == len(lines)
@@ -149,3 +149,29 @@ def test_stdin_unreachable_only_exits_1(capsys, monkeypatch):
     assert code == 1
     first, second = (json.loads(line) for line in out.strip().splitlines())
     assert not first["success"] and second["success"]
+
+
+def test_stdin_lines_are_solved_independently_unless_chained(capsys, monkeypatch):
+    import io
+
+    first = {"p": [531.0, -580.0, 1.0, 75.5, 90.0, 90.0], "elbow": 90.5}
+    second = {"p": [535.0, -575.0, 5.0, 76.0, 90.0, 90.0], "elbow": 91.0}
+
+    def solve(*lines, options=()):
+        text = "".join(json.dumps(line) + "\n" for line in lines)
+        monkeypatch.setattr(sys, "stdin", io.StringIO(text))
+        code, out, _ = run_inprocess(capsys, "ik", "--stdin", *options)
+        assert code == 0
+        return [json.loads(line) for line in out.strip().splitlines()]
+
+    alone = solve(second)[0]
+    after_first = solve(first, second)[1]
+    assert after_first["q"] == alone["q"] and after_first["iterations"] == alone["iterations"]
+    # Chained, the second solve starts from the first solution: another start, another path to the pose.
+    chained = solve(first, second, options=("--chain",))[1]
+    assert chained["success"] and chained["q"] != alone["q"]
+
+
+def test_chain_without_stdin_is_refused(capsys):
+    code, _, err = run_inprocess(capsys, "ik", *HOME_POSE, "--chain")
+    assert code == 2 and "--chain is for --stdin" in err
