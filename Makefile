@@ -6,8 +6,8 @@
 #
 #   make setup   .venv + requirements + dexter_interfaces + `pip install -e .`
 #   make test    setup, then the test suite
-#   make run     setup, then the suite (driver, planner, controller) until Ctrl-C
-#                (RUN_ARGS='--ros-args -p mode:=fast' is passed to every node)
+#   make run     setup, then `dexter up`: the suite (driver, planner, controller) until Ctrl-C
+#                (RUN_ARGS is passed to it, e.g. RUN_ARGS=--fast or RUN_ARGS='--ros-args -p config:=x.yaml')
 #   make bench   setup + requirements-bench.txt, then every bench/bench_*.py
 #   make clean   build tree, egg-info, caches, build stamps (keeps .venv's pip packages)
 #   make distclean  clean + .venv
@@ -90,7 +90,7 @@ test: setup
 	$(VPY) -m pytest -q test
 
 run: setup
-	VENV=$(ABS_VENV) scripts/run_suite.sh $(RUN_ARGS)
+	$(VENV)/bin/dexter up $(RUN_ARGS)
 
 bench: setup $(STAMPS)/bench-requirements.stamp
 	@set -u; failed=""; found=0; \

@@ -1,20 +1,38 @@
-"""Entry point of the ``dexter`` command: ``dexter fk ...``, ``dexter ik ...``.
+"""Entry point of the ``dexter`` command: one sub-command per module of this package.
 
-Exit codes: 0 success, 1 the request was understood but cannot be met
-(e.g. an unreachable pose), 2 bad input.
+Exit codes (every command): 0 done; 1 understood but not done (the reason is
+printed); 2 bad input (the message names the field and the limit); 3 the
+suite is not running (the message says how to start it); 130 interrupted.
 """
 
 import argparse
+import signal
 import sys
 
-from . import fk
+from . import fk, move, read, stop
+from .common import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_NO_SUITE, ros_options
+
+ROS_ARGS = "--ros-args"
 
 
 def build_parser():
     """Argument parser with one sub-command per tool."""
-    parser = argparse.ArgumentParser(prog="dexter", description="Dexter arm tools (Dexter units: mm, degrees).")
+    parser = argparse.ArgumentParser(
+        prog="dexter", description="Dexter arm tools (Dexter units: mm, degrees). "
+        "`dexter up` starts the suite; `dexter COMMAND --help` describes each command.",
+        epilog="exit codes: 0 done; 1 not done (reason printed); 2 bad input; 3 suite not running; 130 interrupted")
     parser.add_argument("--config", default="dexter", help="robot configuration name or YAML path (default: dexter)")
-    sub = parser.add_subparsers(dest="command", required=True)
+    sub = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    ros = ros_options()
+    from . import up
+
+    up.add_parser(sub, ros)
+    read.add_parsers(sub, ros)
+    move.add_parsers(sub, ros)
+    stop.add_parser(sub, ros)
+    from . import watch
+
+    watch.add_parser(sub, ros)
     fk.add_parser(sub)
     try:
         from . import ik
@@ -25,11 +43,49 @@ def build_parser():
     return parser
 
 
+def split_ros_args(argv):
+    """(dexter arguments, ROS arguments after ``--ros-args``, or None)."""
+    if ROS_ARGS not in argv:
+        return list(argv), None
+    i = argv.index(ROS_ARGS)
+    return list(argv[:i]), list(argv[i + 1:])
+
+
+def parse(argv, parser=None):
+    """Parsed arguments of a command line (``--ros-args ...`` only for ``up``)."""
+    parser = parser or build_parser()
+    own, ros_args = split_ros_args(argv)
+    args = parser.parse_args(own)
+    if ros_args is not None and args.command != "up":
+        args.subparser.error("--ros-args is for `dexter up` only (it is passed to every node)")
+    args.ros_args = ros_args or []
+    return args
+
+
+def run_command(args, parser, session=None):
+    """Run parsed arguments; errors of a running suite become exit codes."""
+    from .session import CallFailed, SuiteNotRunning
+
+    try:
+        return args.run(args, parser, session=session) if session is not None else args.run(args, parser)
+    except SuiteNotRunning as error:
+        print(f"dexter: {error}", file=sys.stderr)
+        return EXIT_NO_SUITE
+    except CallFailed as error:
+        print(f"dexter: {error}", file=sys.stderr)
+        return EXIT_FAILED
+
+
 def main(argv=None):
     """Run the ``dexter`` command; returns the process exit code."""
+    # Ctrl-C must reach a move even when the shell started this command with SIGINT ignored.
+    signal.signal(signal.SIGINT, signal.default_int_handler)
     parser = build_parser()
-    args = parser.parse_args(argv)
-    return args.run(args, parser)
+    args = parse(sys.argv[1:] if argv is None else argv, parser)
+    try:
+        return run_command(args, parser)
+    except KeyboardInterrupt:
+        return EXIT_INTERRUPTED
 
 
 if __name__ == "__main__":
