@@ -30,9 +30,12 @@ def build_parser():
     read.add_parsers(sub, ros)
     move.add_parsers(sub, ros)
     stop.add_parser(sub, ros)
-    from . import watch
+    from . import plot, record, snapshot, watch
 
     watch.add_parser(sub, ros)
+    plot.add_parser(sub, ros)
+    snapshot.add_parser(sub, ros)
+    record.add_parser(sub, ros)
     fk.add_parser(sub)
     try:
         from . import ik
