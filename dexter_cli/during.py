@@ -20,7 +20,12 @@ def parse_during(parser, text):
         parser.error(f"--during: {error}")
     if not argv or argv[0] not in ALLOWED:
         parser.error(f"--during takes one of {', '.join(ALLOWED)} with its arguments, got '{text}'")
-    return parse(argv)
+    args = parse(argv)
+    if argv[0].startswith("move-"):
+        from .move import build_goal
+
+        build_goal(args)  # its numbers are checked before anything is recorded
+    return args
 
 
 def run_during(args, session):
