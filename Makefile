@@ -9,6 +9,7 @@
 #   make run     setup, then `dexter up`: the suite (driver, planner, controller) until Ctrl-C
 #                (RUN_ARGS is passed to it, e.g. RUN_ARGS=--fast or RUN_ARGS='--ros-args -p config:=x.yaml')
 #   make bench   setup + requirements-bench.txt, then every bench/bench_*.py
+#   make docs    setup, then the README's pictures (docs/*.png) made by `dexter plot` and `dexter snapshot`
 #   make clean   build tree, egg-info, caches, build stamps (keeps .venv's pip packages)
 #   make distclean  clean + .venv
 #
@@ -34,7 +35,7 @@ IFACE_SRCS := $(shell find dexter_interfaces -not -path '*/__pycache__*' 2>/dev/
 PKG_SRCS   := $(wildcard setup.py setup.cfg pyproject.toml package.xml resource/dexter)
 
 .DEFAULT_GOAL := setup
-.PHONY: setup venv requirements interfaces install test run bench clean distclean help
+.PHONY: setup venv requirements interfaces install test run bench docs clean distclean help
 
 help:
 	@sed -n 's/^#   \(make .*\)/\1/p' $(firstword $(MAKEFILE_LIST))
@@ -91,6 +92,9 @@ test: setup
 
 run: setup
 	$(VENV)/bin/dexter up $(RUN_ARGS)
+
+docs: setup
+	$(VPY) scripts/make_docs.py --out docs
 
 bench: setup $(STAMPS)/bench-requirements.stamp
 	@set -u; failed=""; found=0; \

@@ -20,8 +20,8 @@ DEFAULT_TOPICS = ("joint_states", "ee_pose", "motion_status", "motion_request", 
 SUITE_NODES = ("dexter_driver", "dexter_planner", "dexter_controller")
 #: Wall seconds recorded after a --during command ended (its last status messages).
 TAIL_S = 0.5
-#: Wall seconds to wait for the suite's nodes to appear in the graph.
-NODES_TIMEOUT_S = 2.5
+#: Wall seconds to wait for the suite's nodes to appear in the graph (their publishers are then known).
+NODES_TIMEOUT_S = 5.0
 #: Wall seconds to wait for the first joint_states before a --during command starts.
 FIRST_STATE_TIMEOUT_S = 5.0
 
@@ -68,12 +68,11 @@ def capture_window(session, topics, during, seconds, first_topic=None):
     """Record ``topics`` while ``during`` runs (or for ``seconds``); returns (capture, messages, exit code)."""
     from .capture import Capture
     from .during import run_during
-    from .session import START_HINT, SuiteNotRunning
 
-    if not wait_for_nodes(session, SUITE_NODES, NODES_TIMEOUT_S) and not any(
-            session.name(n) in session.node_names() for n in SUITE_NODES):
-        raise SuiteNotRunning(f"no Dexter suite answers: no {session.name('dexter_driver')}, planner or controller "
-                              f"node (waited {NODES_TIMEOUT_S:g} s); {START_HINT}")
+    from dexter_interfaces.srv import ReadArmQ
+
+    session.client(ReadArmQ, "read_arm_q")  # the driver is there (else SuiteNotRunning, exit code 3)
+    wait_for_nodes(session, SUITE_NODES, NODES_TIMEOUT_S)
     capture = Capture(session, topics)
     capture.start()
     code = EXIT_OK

@@ -7,7 +7,6 @@ import time
 import pytest
 
 from cli_harness import UpProcess, alive, dexter
-from dexter_cli.record import NODES_TIMEOUT_S
 from dexter_cli.session import DISCOVERY_TIMEOUT_S
 from ros_harness import wait_until
 
@@ -27,7 +26,7 @@ def test_without_a_suite_commands_exit_3_and_say_how_to_start_it(args):
     # Each command waits at most DISCOVERY_TIMEOUT_S (3 s) for the suite; with Python's start-up that is
     # about 3.5 s on an idle machine. The bound here only catches a command that hangs: a loaded
     # machine stretches start-up, and tests must not depend on the wall clock.
-    assert DISCOVERY_TIMEOUT_S <= 3.0 and NODES_TIMEOUT_S <= 3.0
+    assert DISCOVERY_TIMEOUT_S <= 3.0
     assert elapsed < 20.0, f"took {elapsed:.1f} s"
 
 
