@@ -33,6 +33,9 @@ class Channel:
     offered_qos: str
     type_hash: str
     subscription: object = field(default=None, repr=False)
+    single_publisher: bool = True
+    last_sequence: int = None
+    lost: int = 0
 
 
 @dataclass
@@ -127,9 +130,15 @@ class Capture:
             self._thread.join(timeout=5.0)
         self._take_all()
         for channel in self.channels.values():
+            if channel.single_publisher and len(self.node.get_publishers_info_by_topic(channel.topic)) > 1:
+                channel.lost = 0  # another publisher joined: the sequence numbers say nothing
             self.node.destroy_subscription(channel.subscription)
         self.node.destroy_node()
         return self.messages
+
+    def losses(self):
+        """topic -> messages lost in transport (single-publisher topics only), where any were."""
+        return {t: c.lost for t, c in self.channels.items() if c.lost}
 
     def count(self, topic):
         """Messages received so far on ``topic``."""
@@ -180,7 +189,8 @@ class Capture:
             subscription = self.node.create_subscription(cls, topic, lambda _: None, request_qos(endpoints),
                                                          raw=True)
             self.channels[topic] = Channel(topic, type_name, offered_qos_yaml(endpoints),
-                                           str(endpoints[0].topic_type_hash), subscription)
+                                           str(endpoints[0].topic_type_hash), subscription,
+                                           single_publisher=len(endpoints) == 1)
 
     def _take_all(self):
         for channel in list(self.channels.values()):
@@ -193,8 +203,21 @@ class Capture:
                 data, info = taken
                 message = Message(channel.topic, data, int(info["received_timestamp"]),
                                   int(info["source_timestamp"]))
+                self._count_gap(channel, info.get("publication_sequence_number"))
                 with self._lock:
                     self.messages.append(message)
+
+    def _count_gap(self, channel, sequence):
+        """Count messages of a single-publisher topic that never arrived (a gap in its sequence numbers).
+
+        They were lost before this process got them: a reliable publisher keeps only its last few
+        messages (history depth) for a reader that is starved of CPU long enough.
+        """
+        if sequence is None or channel.single_publisher is False:
+            return
+        if channel.last_sequence is not None and sequence > channel.last_sequence + 1:
+            channel.lost += sequence - channel.last_sequence - 1
+        channel.last_sequence = sequence
 
     def _loop(self):
         from rclpy.impl.implementation_singleton import rclpy_implementation

@@ -88,6 +88,9 @@ def capture_window(session, topics, during, seconds, first_topic=None):
     except KeyboardInterrupt:
         print("dexter: interrupted; writing what was recorded", file=sys.stderr)
     messages = capture.stop()
+    for topic, lost in capture.losses().items():
+        print(f"dexter: {lost} message(s) of {topic} were lost before they reached this process "
+              "(the publisher's history is short and the machine was busy)", file=sys.stderr)
     return capture, messages, code
 
 

@@ -24,7 +24,8 @@ def dexter_json(*args, timeout=120):
     """(exit code, parsed JSON of stdout's last line, stderr) of ``dexter ARGS --json``."""
     result = dexter(*args, "--json", timeout=timeout)
     lines = result.stdout.strip().splitlines()
-    return result.returncode, json.loads(lines[-1]) if lines else None, result.stderr
+    assert lines, f"dexter {' '.join(map(str, args))} --json printed nothing (exit {result.returncode}): {result.stderr}"
+    return result.returncode, json.loads(lines[-1]), result.stderr
 
 
 def dexter_on_terminal(*args, timeout=120):

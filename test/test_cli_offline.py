@@ -104,3 +104,17 @@ def test_plot_and_record_need_a_window_and_the_right_suffix(tmp_path):
     assert result.returncode == 2 and "exactly 8 numbers, got 3" in result.stderr
     result = dexter("plot", tmp_path / "missing.mcap", "-o", tmp_path / "x.png")
     assert result.returncode == 2 and "no such recording" in result.stderr
+
+
+def test_capture_counts_messages_lost_before_they_arrived():
+    from dexter_cli.capture import Capture, Channel
+
+    capture = Capture.__new__(Capture)
+    single = Channel("/a", "pkg/msg/T", "", "")
+    for sequence in (5, 6, 7, 10, 11, 15):
+        capture._count_gap(single, sequence)
+    assert single.lost == 5  # 8, 9 and 12, 13, 14
+    shared = Channel("/b", "pkg/msg/T", "", "", single_publisher=False)
+    for sequence in (1, 40, 2, 41):
+        capture._count_gap(shared, sequence)
+    assert shared.lost == 0  # two publishers: sequence numbers interleave

@@ -212,7 +212,7 @@ def test_record_holds_every_joint_state_of_the_window(suite, client, tmp_path):
     assert len(window) > 100
     for m in window:
         stamp = m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
-        assert stamp in recorded, f"joint state at {stamp} ns missing from the recording"
+        assert stamp in recorded, f"joint state at {stamp} ns missing from the recording; {result.stderr}"
         assert recorded[stamp] == (list(m.position), list(m.velocity), list(m.effort))
     # The same file plotted.
     png = tmp_path / "from_file.png"
