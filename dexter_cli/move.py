@@ -17,7 +17,7 @@ import uuid
 from .common import (EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_NO_SUITE, EXIT_OK, finite_float, finite_or_none,
                      format_numbers, json_option, numbers_json, open_session, parse_numbers, velocity_ratio)
 from .progress import ProgressLine, progress_line
-from .session import DISCOVERY_TIMEOUT_S, START_HINT, SuiteNotRunning, wait_future
+from .session import DISCOVERY_TIMEOUT_S, START_HINT, CallFailed, SuiteNotRunning, wait_future
 
 #: Wall seconds to wait for the answer to a cancel before calling the stop service instead.
 CANCEL_TIMEOUT_S = 3.0
@@ -138,7 +138,7 @@ class Mover:
             raise SuiteNotRunning(f"{self.name} did not answer the goal within 30 s; {START_HINT}")
         handle = sent.result()
         if not handle.accepted:
-            raise RuntimeError(f"{self.name} rejected the goal")
+            raise CallFailed(f"{self.name} rejected the goal")
         result_future = handle.get_result_async()
         interrupted = False
         try:
@@ -152,7 +152,7 @@ class Mover:
             wait_future(result_future, RESULT_AFTER_STOP_S)
         progress.clear()
         if not result_future.done():
-            raise RuntimeError(f"no result from {self.name} after the stop")
+            raise CallFailed(f"no result from {self.name} {RESULT_AFTER_STOP_S:g} s after the stop")
         return result_future.result().result, interrupted
 
     def _stop(self, handle):
