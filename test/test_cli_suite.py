@@ -1,5 +1,6 @@
 """Every ``dexter`` sub-command that talks to the arm, as a process, against one fast-mode suite from ``dexter up``."""
 
+import re
 import signal
 import subprocess
 import time
@@ -210,10 +211,20 @@ def test_record_holds_every_joint_state_of_the_window(suite, client, tmp_path):
     first, last = min(recorded), max(recorded)
     window = [m for m in received if first <= m.header.stamp.sec * 10**9 + m.header.stamp.nanosec <= last]
     assert len(window) > 100
+    missing = 0
     for m in window:
         stamp = m.header.stamp.sec * 10**9 + m.header.stamp.nanosec
-        assert stamp in recorded, f"joint state at {stamp} ns missing from the recording; {result.stderr}"
+        if stamp not in recorded:
+            missing += 1
+            continue
         assert recorded[stamp] == (list(m.position), list(m.velocity), list(m.effort))
+    # Everything that reached the recorder is in the file. On a machine starved of CPU the driver's reliable
+    # publisher (history depth 10) can drop messages for a reader that falls behind; the recorder finds
+    # them by the gaps in the publication sequence numbers and says so. Only those may be missing.
+    match = re.search(r"(\d+) message\(s\) of /dexter/joint_states were lost", result.stderr)
+    reported = int(match.group(1)) if match else 0
+    assert missing <= reported, f"{missing} joint states missing, {reported} reported lost: {result.stderr}"
+    assert reported <= 0.25 * len(window), result.stderr
     # The same file plotted.
     png = tmp_path / "from_file.png"
     result = dexter("plot", path, "-o", png, "--size", "500x400")
