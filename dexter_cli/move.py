@@ -17,7 +17,7 @@ import uuid
 from .common import (EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_NO_SUITE, EXIT_OK, finite_float, finite_or_none,
                      format_numbers, json_option, numbers_json, open_session, parse_numbers, velocity_ratio)
 from .progress import ProgressLine, progress_line
-from .session import DISCOVERY_TIMEOUT_S, START_HINT, CallFailed, SuiteNotRunning, wait_future
+from .session import START_HINT, CallFailed, SuiteNotRunning, wait_future
 
 #: Wall seconds to wait for the answer to a cancel before calling the stop service instead.
 CANCEL_TIMEOUT_S = 3.0
@@ -118,9 +118,7 @@ class Mover:
         """Wait for the action server; then check that it answers (a cancel of a goal that does not exist)."""
         from action_msgs.srv import CancelGoal
 
-        if not self.action.wait_for_server(timeout_sec=DISCOVERY_TIMEOUT_S):
-            raise SuiteNotRunning(f"no Dexter suite answers: action {self.name} is not offered "
-                                  f"(waited {DISCOVERY_TIMEOUT_S:.0f} s); {START_HINT}")
+        self.session.discover(lambda timeout: self.action.wait_for_server(timeout_sec=timeout), f"action {self.name}")
         probe = CancelGoal.Request()
         probe.goal_info.goal_id.uuid = list(uuid.uuid4().bytes)
         self.session.call(CancelGoal, f"{self.name}/_action/cancel_goal", probe, timeout=10.0, repeatable=True)

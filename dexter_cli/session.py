@@ -17,6 +17,8 @@ from dexter_common.ros_env import ensure_localhost_discovery
 
 #: Wall seconds to wait for a service or action of the suite to be discovered.
 DISCOVERY_TIMEOUT_S = 3.0
+#: Wall seconds to wait more when part of the suite was seen (discovery slowed down by a busy machine).
+SLOW_DISCOVERY_TIMEOUT_S = 30.0
 #: Wall seconds an attempt of a repeatable call (read, stop) waits before it is sent again.
 ATTEMPT_TIMEOUT_S = 2.0
 
@@ -85,10 +87,28 @@ class Session:
         client = self._clients.get((srv_type, full))
         if client is None:
             client = self._clients[(srv_type, full)] = self.node.create_client(srv_type, full)
-        if not client.wait_for_service(timeout_sec=DISCOVERY_TIMEOUT_S):
-            raise SuiteNotRunning(f"no Dexter suite answers: service {full} is not offered "
-                                  f"(waited {DISCOVERY_TIMEOUT_S:.0f} s); {START_HINT}")
+        self.discover(lambda timeout: client.wait_for_service(timeout_sec=timeout), f"service {full}")
         return client
+
+    def suite_visible(self):
+        """True when any node or the joint_states publisher of the arm's namespace has been discovered."""
+        if self.node.count_publishers(self.name("joint_states")) > 0:
+            return True
+        return any(name.startswith(f"{self.ns}/") for name in self.node_names())
+
+    def discover(self, wait, what):
+        """Wait for an entity of the suite: ``wait(timeout)`` returns True once it is there.
+
+        Nothing of the suite seen after ``DISCOVERY_TIMEOUT_S``: SuiteNotRunning. Part of it seen (a machine
+        so busy that discovery is slow): wait up to ``SLOW_DISCOVERY_TIMEOUT_S`` more before giving up.
+        """
+        started = time.monotonic()
+        if wait(DISCOVERY_TIMEOUT_S):
+            return
+        if self.suite_visible() and wait(SLOW_DISCOVERY_TIMEOUT_S):
+            return
+        raise SuiteNotRunning(f"no Dexter suite answers: {what} is not offered "
+                              f"(waited {time.monotonic() - started:.0f} s); {START_HINT}")
 
     def call(self, srv_type, name, request=None, timeout=30.0, repeatable=False):
         """Call a service and return its response.
