@@ -118,3 +118,25 @@ def test_capture_counts_messages_lost_before_they_arrived():
     for sequence in (1, 40, 2, 41):
         capture._count_gap(shared, sequence)
     assert shared.lost == 0  # two publishers: sequence numbers interleave
+
+
+def test_discovery_waits_longer_only_when_part_of_the_suite_is_seen(monkeypatch):
+    from dexter_cli import session as module
+
+    monkeypatch.setattr(module, "DISCOVERY_TIMEOUT_S", 0.01)
+    session = module.Session.__new__(module.Session)
+    asked = []
+
+    def never(timeout):
+        asked.append(timeout)
+        return False
+
+    session.suite_visible = lambda: False
+    with pytest.raises(module.SuiteNotRunning, match="dexter up"):
+        session.discover(never, "service /x/read_arm_q")
+    assert asked == [0.01]
+    asked.clear()
+    session.suite_visible = lambda: True
+    answers = iter([False, True])
+    session.discover(lambda timeout: asked.append(timeout) or next(answers), "service /x/read_arm_q")
+    assert asked == [0.01, module.SLOW_DISCOVERY_TIMEOUT_S]
