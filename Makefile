@@ -8,9 +8,10 @@
 #
 #   make setup   .venv + requirements + interface packages + `pip install -e .`
 #   make test    setup, then the test suite
-#   make run     setup, then the suite (driver, planner, controller) until Ctrl-C
-#                (RUN_ARGS='--ros-args -p mode:=fast' is passed to every node)
+#   make run     setup, then `dexter up`: the suite (driver, planner, controller) until Ctrl-C
+#                (RUN_ARGS is passed to it, e.g. RUN_ARGS=--fast or RUN_ARGS='--ros-args -p config:=x.yaml')
 #   make bench   setup + requirements-bench.txt, then every bench/bench_*.py
+#   make docs    setup, then the README's pictures (docs/*.png) made by `dexter plot` and `dexter snapshot`
 #   make clean   build tree, egg-info, caches, build stamps (keeps .venv's pip packages)
 #   make distclean  clean + .venv
 #
@@ -52,7 +53,7 @@ $(foreach p,$(IFACE_PKGS),$(eval IFACE_AFTER_$(p) := $(_iface_prev))\
 PKG_SRCS   := $(wildcard setup.py setup.cfg pyproject.toml package.xml resource/dexter config/*.yaml)
 
 .DEFAULT_GOAL := setup
-.PHONY: setup venv requirements interfaces install test run bench clean distclean help
+.PHONY: setup venv requirements interfaces install test run bench docs clean distclean help
 
 help:
 	@sed -n 's/^#   \(make .*\)/\1/p' $(firstword $(MAKEFILE_LIST))
@@ -75,6 +76,7 @@ $(STAMPS)/requirements.stamp: requirements.txt | $(VPY)
 	$(VPIP) install -r requirements.txt "setuptools>=64" wheel
 	@mkdir -p $(STAMPS) && touch $@
 
+<<<<<<< HEAD
 # iface_foreign(pkg): non-empty when pkg is one of the copies and the prefix already has a
 # package of that name that is not ours (an ament index entry, share/<pkg>/package.xml or an
 # importable Python package, without our marker in share/<pkg>/package.xml). Evaluated when the
@@ -116,6 +118,23 @@ $(STAMPS)/iface-%.stamp: $(STAMPS)/requirements.stamp $(IFACE_CMAKE) $$(IFACE_SR
 	@mkdir -p $(STAMPS) && touch $@
 
 $(STAMPS)/interfaces.stamp: $(IFACE_STAMPS)
+=======
+# Plain CMake against the venv as ROS prefix. A sourced ROS environment must not leak in.
+# A build tree configured for another checkout or venv is thrown away first.
+$(STAMPS)/interfaces.stamp: $(STAMPS)/requirements.stamp $(IFACE_SRCS)
+	@c=$(IFACE_BUILD)/CMakeCache.txt; if [ -f $$c ] && ! { \
+	    grep -qxF 'CMAKE_INSTALL_PREFIX:PATH=$(ABS_VENV)' $$c && \
+	    grep -qxF 'CMAKE_HOME_DIRECTORY:INTERNAL=$(CURDIR)/dexter_interfaces' $$c; }; then \
+	  echo "removing stale $(IFACE_BUILD)"; rm -rf $(IFACE_BUILD); fi
+	env -u AMENT_PREFIX_PATH -u CMAKE_PREFIX_PATH -u COLCON_PREFIX_PATH \
+	  cmake -S dexter_interfaces -B $(IFACE_BUILD) \
+	    -DCMAKE_PREFIX_PATH=$(ABS_VENV) -DCMAKE_INSTALL_PREFIX=$(ABS_VENV) \
+	    -DPython3_EXECUTABLE=$(ABS_VENV)/bin/python -DCMAKE_BUILD_TYPE=Release \
+	    -DBUILD_TESTING=OFF
+	env -u AMENT_PREFIX_PATH -u CMAKE_PREFIX_PATH cmake --build $(IFACE_BUILD) -j$(JOBS)
+	cmake --install $(IFACE_BUILD) > $(IFACE_BUILD)/install.log
+	cd / && $(ABS_VENV)/bin/python -c "import dexter_interfaces.msg, dexter_interfaces.srv, dexter_interfaces.action"
+>>>>>>> cli
 	@mkdir -p $(STAMPS) && touch $@
 
 # The package does not depend on the interfaces' build, only runs after it (no parallel
@@ -134,7 +153,10 @@ test: setup
 	$(VPY) -m pytest -q test
 
 run: setup
-	VENV=$(ABS_VENV) scripts/run_suite.sh $(RUN_ARGS)
+	$(VENV)/bin/dexter up $(RUN_ARGS)
+
+docs: setup
+	$(VPY) scripts/make_docs.py --out docs
 
 bench: setup $(STAMPS)/bench-requirements.stamp
 	@set -u; failed=""; found=0; \

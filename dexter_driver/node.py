@@ -32,6 +32,7 @@ from dexter_interfaces.srv import MoveArmC, MoveArmC7, MoveArmQ, ReadArmC, ReadA
 from dexter_model import RobotModel
 from dexter_model.urdf import build_urdf
 
+from .move_action import MoveArmServer
 from . import state_share
 from .command_gate import CommandGate
 from .diagnostics import LoopDiagnostics
@@ -102,6 +103,9 @@ class DriverNode(Node):
                             callback_group=group)
         self.create_service(Trigger, topics.STOP, self._stop, qos_profile=topics.SERVICE_QOS,
                             callback_group=group)
+        self.move_action = MoveArmServer(self, self.model, self.book, callback_group=group, stop=self._stop,
+                                         moves={"q": self._move_arm_q, "c": self._move_arm_c, "c7": self._move_arm_c7},
+                                         measurement=self.core.measurement)
         self.create_timer(0.02, self.moves.check_deadlines, callback_group=group)
         self.create_timer(1.0, self._publish_diagnostics, callback_group=group)
 
@@ -160,6 +164,7 @@ class DriverNode(Node):
     def close(self):
         """Stop the loop thread and the read server, and release the simulation."""
         self.loop.close()
+        self.move_action.destroy()
         if self.read_supervisor is not None:
             self.read_supervisor.stop()
         if self._share is not None:

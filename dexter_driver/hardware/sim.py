@@ -13,6 +13,8 @@ import pybullet
 
 from dexter_model.urdf import build_urdf, dh_fixed_transform, load_into_pybullet
 
+from .display import require_display
+
 
 class ArmSimulation:
     """One PyBullet world holding the arm.
@@ -36,6 +38,8 @@ class ArmSimulation:
         self.n = model.n
         self.time_step = float(time_step)
         self.urdf = build_urdf(model, payload=payload)
+        if gui:
+            require_display()
         self.client = pybullet.connect(pybullet.GUI if gui else pybullet.DIRECT)
         pybullet.resetSimulation(physicsClientId=self.client)
         pybullet.setGravity(0.0, 0.0, -model.gravity, physicsClientId=self.client)
