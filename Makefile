@@ -76,7 +76,6 @@ $(STAMPS)/requirements.stamp: requirements.txt | $(VPY)
 	$(VPIP) install -r requirements.txt "setuptools>=64" wheel
 	@mkdir -p $(STAMPS) && touch $@
 
-<<<<<<< HEAD
 # iface_foreign(pkg): non-empty when pkg is one of the copies and the prefix already has a
 # package of that name that is not ours (an ament index entry, share/<pkg>/package.xml or an
 # importable Python package, without our marker in share/<pkg>/package.xml). Evaluated when the
@@ -118,23 +117,6 @@ $(STAMPS)/iface-%.stamp: $(STAMPS)/requirements.stamp $(IFACE_CMAKE) $$(IFACE_SR
 	@mkdir -p $(STAMPS) && touch $@
 
 $(STAMPS)/interfaces.stamp: $(IFACE_STAMPS)
-=======
-# Plain CMake against the venv as ROS prefix. A sourced ROS environment must not leak in.
-# A build tree configured for another checkout or venv is thrown away first.
-$(STAMPS)/interfaces.stamp: $(STAMPS)/requirements.stamp $(IFACE_SRCS)
-	@c=$(IFACE_BUILD)/CMakeCache.txt; if [ -f $$c ] && ! { \
-	    grep -qxF 'CMAKE_INSTALL_PREFIX:PATH=$(ABS_VENV)' $$c && \
-	    grep -qxF 'CMAKE_HOME_DIRECTORY:INTERNAL=$(CURDIR)/dexter_interfaces' $$c; }; then \
-	  echo "removing stale $(IFACE_BUILD)"; rm -rf $(IFACE_BUILD); fi
-	env -u AMENT_PREFIX_PATH -u CMAKE_PREFIX_PATH -u COLCON_PREFIX_PATH \
-	  cmake -S dexter_interfaces -B $(IFACE_BUILD) \
-	    -DCMAKE_PREFIX_PATH=$(ABS_VENV) -DCMAKE_INSTALL_PREFIX=$(ABS_VENV) \
-	    -DPython3_EXECUTABLE=$(ABS_VENV)/bin/python -DCMAKE_BUILD_TYPE=Release \
-	    -DBUILD_TESTING=OFF
-	env -u AMENT_PREFIX_PATH -u CMAKE_PREFIX_PATH cmake --build $(IFACE_BUILD) -j$(JOBS)
-	cmake --install $(IFACE_BUILD) > $(IFACE_BUILD)/install.log
-	cd / && $(ABS_VENV)/bin/python -c "import dexter_interfaces.msg, dexter_interfaces.srv, dexter_interfaces.action"
->>>>>>> cli
 	@mkdir -p $(STAMPS) && touch $@
 
 # The package does not depend on the interfaces' build, only runs after it (no parallel
