@@ -8,7 +8,7 @@ import pytest
 
 from cli_harness import UpProcess, alive, dexter
 from dexter_cli.session import DISCOVERY_TIMEOUT_S
-from ros_harness import wait_until
+from dexter_testing.client import wait_until
 
 
 @pytest.mark.parametrize("args", [

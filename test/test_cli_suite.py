@@ -11,7 +11,7 @@ from sensor_msgs.msg import JointState
 
 from cli_harness import DEXTER, UpProcess, alive, dexter, dexter_json, dexter_on_terminal, png_pixels
 from dexter_interfaces.msg import MotionStatus
-from ros_harness import stamp_s, wait_until
+from dexter_testing.client import stamp_s, wait_until
 from test_suite_moves import HOME_DEG, MODEL
 
 HOME = [f"{v:g}" for v in HOME_DEG]

@@ -7,8 +7,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from suite import Suite
-from test_suite_moves import HOME_DEG, wait_ready
+from dexter_testing.suite import Suite
+from test_suite_moves import HOME_DEG
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 HOME = [f"{v:g}" for v in HOME_DEG]
@@ -34,7 +34,7 @@ def suite(ros):
 
 @pytest.fixture
 def ready(suite, client):
-    wait_ready(client)
+    suite.wait_ready(client)
 
 
 def test_read_examples(ready):

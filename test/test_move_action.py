@@ -8,9 +8,10 @@ from std_srvs.srv import Trigger
 
 from dexter_interfaces.action import MoveArm
 from dexter_interfaces.srv import MoveArmQ
-from ros_harness import NodeProcess, stamp_s, wait_until
-from suite import Suite
-from test_suite_moves import HOME_DEG, MODEL, read_c, read_q, wait_ready
+from dexter_testing.client import stamp_s, wait_until
+from dexter_testing.processes import NodeProcess
+from dexter_testing.suite import Suite
+from test_suite_moves import HOME_DEG, MODEL, read_c, read_q
 
 Goal, Result = MoveArm.Goal, MoveArm.Result
 
@@ -55,7 +56,7 @@ def suite(ros):
 
 @pytest.fixture
 def action(suite, client):
-    wait_ready(client)
+    suite.wait_ready(client)
     return ActionCaller(client)
 
 
