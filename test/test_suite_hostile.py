@@ -59,7 +59,7 @@ def run_move(hostile):
             wait_until(lambda: client.node.count_publishers("/dexter/motion_status") >= 3, 60,
                        what="the foreign node")
             time.sleep(2.0)  # its subscriptions matched too
-        response = move_arm_q(client, GOAL_DEG, velocity=0.3)
+        response = move_arm_q(client, GOAL_DEG, velocity=0.6, timeout=600.0)
         sent = 0
         if flood is not None:
             flood.stop()

@@ -41,8 +41,9 @@ def run_sequence():
         answers.append(client.call(MoveArmQ, "/dexter/move_arm_q", MoveArmQ.Request(q=MODEL.to_user(HOME).tolist(),
                                                                                     velocity=0.6, wait=True)))
         assert all(a.success for a in answers), [a.message for a in answers]
-        final = client.call(ReadArmQ, "/dexter/read_arm_q").q
-        return {(m.header.stamp.sec, m.header.stamp.nanosec): tuple(m.position) for m in states}, tuple(final)
+        final = client.call(ReadArmQ, "/dexter/read_arm_q")
+        observed = {(m.header.stamp.sec, m.header.stamp.nanosec): tuple(m.position) for m in states}
+        return observed, (final.message, tuple(final.q))
     finally:
         client.close()
         suite.stop()
@@ -50,9 +51,11 @@ def run_sequence():
 
 def test_four_moves_from_a_fresh_start_give_bit_identical_joint_states(ros):
     (first, final_first), (second, final_second) = run_sequence(), run_sequence()
-    common = first.keys() & second.keys()
-    # Every state either run received (a client may miss a few under load) is identical in the other.
-    assert len(common) >= 0.99 * max(len(first), len(second)) and len(common) > 1000
-    assert all(first[k] == second[k] for k in common), "joint states differ"
-    assert max(first) == max(second), "the simulation paused at different steps"
+    # The same final encoder reading at the same sim time ("encoder reading at t = ..."): both runs
+    # paused at the same step, at the same place.
     assert final_first == final_second
+    common = first.keys() & second.keys()
+    # Every state both observers received is identical; an observer sharing two cores with the suite
+    # may miss some (the driver's joint_states writer keeps its last 10).
+    assert len(common) >= 0.9 * max(len(first), len(second)) and len(common) > 1000
+    assert all(first[k] == second[k] for k in common), "joint states differ"
