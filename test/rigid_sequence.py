@@ -1,0 +1,77 @@
+"""A recorded command sequence for the servo core, and the digest of every measurement it gives.
+
+The ``rigid`` transmission must measure exactly what the servo core measured
+before the cable transmission existed. ``test/data/rigid_reference.json`` holds
+the SHA-256 of the measurements of :func:`run_sequence` recorded with that code;
+run this file to print the digest of the current code::
+
+    .venv/bin/python test/rigid_sequence.py
+"""
+
+import hashlib
+import json
+import struct
+import sys
+from pathlib import Path
+
+import numpy as np
+
+sys.path.insert(0, str(Path(__file__).resolve().parents[1]))
+
+from dexter_driver.hardware.core import DriverCore  # noqa: E402
+from dexter_model import RobotModel  # noqa: E402
+
+REFERENCE = Path(__file__).resolve().parent / "data" / "rigid_reference.json"
+PERIOD = 0.004  # controller period, s
+OFFSETS = PERIOD * np.arange(10)
+
+
+def _commands(core, q0, v, periods, digest, motion_id):
+    for _ in range(periods):
+        t = core.time
+        s = np.minimum(t + OFFSETS, 1.0)
+        ref = q0 + v * s[:, None] * s[:, None]
+        vel = 2.0 * v * s[:, None]
+        effort = np.array([core.sim.gravity_torque(q) for q in ref])
+        assert core.command(t, OFFSETS, ref.ravel(), vel.ravel(), effort.ravel(), motion_id=motion_id) == ""
+        for _ in range(4):
+            _record(core.step(), digest)
+
+
+def _record(m, digest):
+    position, velocity, effort = m.values
+    digest.update(struct.pack(f"<d{3 * len(position)}d", m.time, *position, *velocity, *effort))
+
+
+def run_sequence(make_core):
+    """Tracking, lost commands (brake, trip, hold), a new motion, a stop, a hold of a position; the digest."""
+    model = RobotModel.from_yaml("dexter")
+    core = make_core(model)
+    digest = hashlib.sha256()
+    try:
+        q0 = core.measurement().position.copy()
+        v = 0.3 * model.limits.velocity * np.array([1, -1, 1, 1, -1, 1, -1, 1])
+        _commands(core, q0, v, 100, digest, 7)
+        for _ in range(600):
+            _record(core.step(), digest)
+        q1 = core.measurement().position.copy()
+        _commands(core, q1, -v, 60, digest, 8)
+        core.stop()
+        for _ in range(500):
+            _record(core.step(), digest)
+        assert core.hold(model.home) == ""
+        for _ in range(800):
+            _record(core.step(), digest)
+        return digest.hexdigest(), core.steps
+    finally:
+        core.close()
+
+
+def rigid_core(model):
+    """The servo core as the sequence was recorded with."""
+    return DriverCore(model, brake_after=PERIOD + 0.0005)
+
+
+if __name__ == "__main__":
+    digest, steps = run_sequence(rigid_core)
+    print(json.dumps({"sha256": digest, "steps": steps}))
