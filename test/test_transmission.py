@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from transmission_helpers import H, RigidLinks, one_joint, run, without_link_friction
 
-from dexter_driver.hardware import compliance
-from dexter_driver.hardware.coupling import Coupling, Crossing
+from dexter_model import transmission_statics as compliance
+from dexter_model.coupling import Coupling, Crossing
 from dexter_driver.hardware.friction import DahlFriction
 from dexter_driver.hardware.transmission import MAX_STEP_OMEGA, TransmissionModel, parameters_from_config
 from dexter_model import RobotModel

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from transmission_helpers import H, RigidLinks, without_link_friction
 
-from dexter_driver.hardware import compliance
+from dexter_model import transmission_statics as compliance
 from dexter_driver.hardware.transmission import (
     MAX_STEP_OMEGA, TransmissionConfigError, TransmissionModel, parameters_from_config)
 from dexter_model import RobotModel
@@ -86,7 +86,7 @@ def test_equilibrium_solves_a_load_that_changes_with_the_pose():
 
 
 def test_the_configured_arm_keeps_every_mode_inside_the_step_limit(config):
-    from dexter_driver.sim import ArmSimulation
+    from dexter_driver.hardware.sim import ArmSimulation
     import pybullet
 
     model = RobotModel(config)

@@ -4,7 +4,7 @@ import copy
 
 import numpy as np
 
-from dexter_driver.hardware.coupling import Coupling
+from dexter_model.coupling import Coupling
 from dexter_driver.hardware.transmission import DriveKind, TransmissionModel, TransmissionParameters
 
 H = 1e-3  # control period of the driver, s

@@ -2,7 +2,7 @@
 
 Statics. With the motors held at ``phi`` by the servo, the links rest where
 ``C^T K (phi - C q) = g(q) - J^T F`` (``F`` an external wrench on the end
-effector; :mod:`.transmission` for the symbols). A small change ``dF`` of the
+effector; :mod:`dexter_driver.hardware.transmission` for the symbols). A small change ``dF`` of the
 wrench moves them by ``dq = (C^T K C)^-1 J^T dF`` to first order, and the end
 effector by::
 
