@@ -68,8 +68,8 @@ def run_sequence(make_core):
 
 
 def rigid_core(model):
-    """The servo core as the sequence was recorded with."""
-    return DriverCore(model, brake_after=PERIOD + 0.0005)
+    """The rigid servo core, as the sequence was recorded (the code before the cable model had no choice)."""
+    return DriverCore(model, brake_after=PERIOD + 0.0005, transmission="rigid")
 
 
 if __name__ == "__main__":

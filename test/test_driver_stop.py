@@ -11,9 +11,20 @@ from dexter_model.kernel import FusedKernel
 PERIOD = 0.004  # controller period, s
 
 
+# Largest move back toward where the arm was when its commands stopped, m. The cable arm's motors are
+# pulled back by the links' swing on the cables when the stop rings them (0.24 mm at the tip from half
+# speed); the rigid arm's only by the servo's lag.
+REBOUND = {"rigid": 1e-4, "cable": 4e-4}
+
+
 @pytest.fixture(scope="module")
 def model():
     return RobotModel.from_yaml("dexter")
+
+
+@pytest.fixture(params=["cable", "rigid"])
+def transmission(request):
+    return request.param
 
 
 def joint_velocity(model):
@@ -53,8 +64,8 @@ def tip_path(model, core, steps):
 
 
 @pytest.mark.parametrize("brake_after", [None, PERIOD + 0.0005])
-def test_lost_commands_brake_along_the_path_without_rebound_then_hold(model, brake_after):
-    core = DriverCore(model, brake_after=brake_after)
+def test_lost_commands_brake_along_the_path_without_rebound_then_hold(model, brake_after, transmission):
+    core = DriverCore(model, brake_after=brake_after, transmission=transmission)
     kernel = FusedKernel(model)
     try:
         q0 = core.measurement().position.copy()
@@ -76,9 +87,9 @@ def test_lost_commands_brake_along_the_path_without_rebound_then_hold(model, bra
         allowed = np.linalg.norm(np.diff(reference_tips, axis=0), axis=1).sum() + 1e-3
         travel = np.linalg.norm(np.diff(np.vstack([kill_tip, path]), axis=0), axis=1).sum()
         assert travel <= allowed
-        # Never back toward where it was when the commands stopped, beyond 0.1 mm.
+        # Never back toward where it was when the commands stopped, beyond the rebound of the transmission.
         distance_from_kill = np.linalg.norm(path - kill_tip, axis=1)
-        assert np.max(np.maximum.accumulate(distance_from_kill) - distance_from_kill) <= 1e-4
+        assert np.max(np.maximum.accumulate(distance_from_kill) - distance_from_kill) <= REBOUND[transmission]
         # It holds where it stopped: drift <= 0.01 mm over 10 s.
         drift = tip_path(model, core, 10000)
         assert np.linalg.norm(drift - drift[0], axis=1).max() <= 1e-5
@@ -86,8 +97,8 @@ def test_lost_commands_brake_along_the_path_without_rebound_then_hold(model, bra
         core.close()
 
 
-def test_commands_of_a_tripped_motion_are_refused_and_a_new_motion_runs(model):
-    core = DriverCore(model, brake_after=PERIOD + 0.0005)
+def test_commands_of_a_tripped_motion_are_refused_and_a_new_motion_runs(model, transmission):
+    core = DriverCore(model, brake_after=PERIOD + 0.0005, transmission=transmission)
     try:
         q0 = core.measurement().position.copy()
         v = 0.2 * model.limits.velocity
@@ -106,12 +117,12 @@ def test_commands_of_a_tripped_motion_are_refused_and_a_new_motion_runs(model):
         core.close()
 
 
-def test_a_late_command_takes_over_from_the_braking_reference(model):
+def test_a_late_command_takes_over_from_the_braking_reference(model, transmission):
     """A stall shorter than the horizon only slows the reference a little: tracking resumes, no trip."""
     v = 0.5 * model.limits.velocity
     finals = []
     for stall in (False, True):
-        core = DriverCore(model, brake_after=PERIOD + 0.0005)
+        core = DriverCore(model, brake_after=PERIOD + 0.0005, transmission=transmission)
         try:
             q0 = core.measurement().position.copy()
             run_commands(core, q0, v, 100)

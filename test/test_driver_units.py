@@ -48,27 +48,29 @@ def test_urdf_carries_the_configured_masses(model):
     assert float(joints[1].find("limit").get("upper")) == pytest.approx(np.radians(120.0))
 
 
-def step_response(model, joint, payload=False, seconds=1.0):
-    core = DriverCore(model, payload=payload)
+def step_response(model, joint, payload=False, seconds=1.0, transmission="cable"):
+    """Normalised step of the joint's encoder reading (what the servo closes on and the driver reports)."""
+    core = DriverCore(model, payload=payload, transmission=transmission)
     try:
         for _ in range(100):
             core.step()
-        start = core.sim.state()[0][joint]
+        start = core.measurement().position[joint]
         target = core.measurement().position.copy()
         target[joint] += np.radians(5.0)
         assert core.hold(target) == ""
         trace = []
         for _ in range(int(seconds * core.rate)):
             core.step()
-            trace.append(core.sim.state()[0][joint])
+            trace.append(core.measurement().values[0][joint])
         return (np.array(trace) - start) / np.radians(5.0), core.period
     finally:
         core.close()
 
 
+@pytest.mark.parametrize("transmission", ["cable", "rigid"])
 @pytest.mark.parametrize("joint", range(8))
-def test_five_degree_step_meets_the_pid_spec(model, joint):
-    y, dt = step_response(model, joint)
+def test_five_degree_step_meets_the_pid_spec(model, joint, transmission):
+    y, dt = step_response(model, joint, transmission=transmission)
     outside = np.nonzero(np.abs(y - 1.0) > 0.02)[0]
     settling = (outside[-1] + 1) * dt
     assert settling <= 0.5, f"J{joint} settles in {settling:.3f} s"
@@ -76,9 +78,10 @@ def test_five_degree_step_meets_the_pid_spec(model, joint):
     assert abs(y[-1] - 1.0) * 5.0 < 0.005, "steady-state error under gravity above 0.005 deg"
 
 
+@pytest.mark.parametrize("transmission", ["cable", "rigid"])
 @pytest.mark.parametrize("joint", [1, 6])
-def test_step_spec_holds_with_payload(model, joint):
-    y, dt = step_response(model, joint, payload=True)
+def test_step_spec_holds_with_payload(model, joint, transmission):
+    y, dt = step_response(model, joint, payload=True, transmission=transmission)
     outside = np.nonzero(np.abs(y - 1.0) > 0.02)[0]
     assert (outside[-1] + 1) * dt <= 0.5
     assert y.max() - 1.0 <= 0.05

@@ -4,22 +4,49 @@ One call of :meth:`DriverCore.step` is one control period: read the
 encoders, evaluate the reference at the current simulated time, run the PID,
 apply the torque and advance the physics by exactly one period. Simulated
 time is kept as an integer step count, so it never drifts.
+
+Two transmissions (:class:`Transmission`), chosen once at construction:
+
+- ``rigid``: the encoders read the link angles, the PID torques act on the
+  links (an ideal arm);
+- ``cable`` (the Dexter): elastic, coupled transmissions between motors and
+  links (:mod:`.transmission`). The encoders read the motor angles, which the
+  driver decouples, ``q_enc = C^-1 theta / k``; the PID closes on those, its
+  joint torques become motor torques ``u = C^-T tau`` and the cables' torques
+  drive PyBullet's links. At rest the cables carry ``u``, so the links feel
+  ``C^T u = tau``: the holding torque and the feed-forward stay joint torques
+  (gravity at the joint), exactly as on the rigid arm.
+
+Either way a :class:`Measurement` holds what the real driver could know (the
+encoder values) and, apart, the true link state of the simulation (ground
+truth, which the real arm cannot measure).
 """
 
+import enum
 import threading
 from dataclasses import dataclass
 
 import numpy as np
+
+from dexter_model import transmission_statics
 
 from .encoder import Encoders
 from .pid import JointPid, PidGains
 from .reference import Horizon, stop_ramp, validate_horizon
 from .requests import Finish, Hold, Stop, Track
 from .sim import ArmSimulation
+from .transmission import TransmissionModel
+
+
+class Transmission(str, enum.Enum):
+    """What lies between the motors and the links."""
+
+    CABLE = "cable"  # the Dexter: elastic, coupled cables (J2..J7) and gears (J0, J1), motor-side encoders
+    RIGID = "rigid"  # an ideal arm: the encoders read the links, the torques act on them
 
 
 class Measurement:
-    """What the driver reports: encoder values only (never the exact simulator state).
+    """What the driver reports: encoder values; and, apart, the true link state (ground truth).
 
     Made every control period from lists of floats; the numpy arrays are built
     on first use (most readings are never looked at) and are read-only, since
@@ -35,14 +62,19 @@ class Measurement:
         rad, rad/s and applied torque N m, per joint.
     values : tuple of list
         The same three as lists of floats.
+    truth : tuple of list or None
+        True link angles (rad) and rates (rad/s) of the simulation at the same instant, lists of
+        floats: ground truth, for the ``ground_truth/*`` topics and the benchmarks only (the real arm
+        has no sensor on its links). None where not known (e.g. before the first step).
     """
 
-    __slots__ = ("time", "stamp_ns", "values", "_arrays")
+    __slots__ = ("time", "stamp_ns", "values", "truth", "_arrays")
 
-    def __init__(self, time, stamp_ns, position, velocity, effort):
+    def __init__(self, time, stamp_ns, position, velocity, effort, truth=None):
         self.time = time
         self.stamp_ns = stamp_ns
         self.values = (position, velocity, effort)  # fresh lists from the servo step, never changed after
+        self.truth = truth
         self._arrays = None
 
     def _array(self, index):
@@ -65,6 +97,16 @@ class Measurement:
     @property
     def effort(self):
         return self._array(2)
+
+    @property
+    def true_position(self):
+        """True link angles, rad (a new array; None when not known)."""
+        return None if self.truth is None else np.array(self.truth[0], dtype=float)
+
+    @property
+    def true_velocity(self):
+        """True link rates, rad/s (a new array; None when not known)."""
+        return None if self.truth is None else np.array(self.truth[1], dtype=float)
 
     def __repr__(self):
         return f"Measurement(time={self.time}, position={self.values[0]})"
@@ -102,11 +144,21 @@ class DriverCore:
         Add the simulator's gravity torque to the PID output.
     gui : bool
         Open a PyBullet window.
+    transmission : Transmission or str
+        ``cable`` (the Dexter, default) or ``rigid`` (an ideal arm). The cable arm's servo uses the
+        motor-side gains of ``transmission.pid`` (and ``transmission.payload_gain_scale``), the rigid
+        arm those of ``driver.pid``.
     """
 
     def __init__(self, model, control_rate_hz=1000.0, command_timeout=0.02, payload=False,
-                 gravity_compensation=False, gui=False, brake_after=None):
+                 gravity_compensation=False, gui=False, brake_after=None, transmission=Transmission.CABLE):
+        try:
+            self.transmission = Transmission(transmission)
+        except ValueError:
+            raise ValueError(f"transmission must be one of {[t.value for t in Transmission]}, "
+                             f"got {transmission!r}") from None
         driver = model.config["driver"]
+        cable = self.transmission is Transmission.CABLE
         self.model = model
         self.n = model.n
         self.rate = float(control_rate_hz)
@@ -119,9 +171,14 @@ class DriverCore:
         enc = model.config["encoders"]
         self.encoders = Encoders(enc["resolution_counts_per_turn"], enc["reduction_ratio"], self.period,
                                  float(driver["velocity_filter_cutoff_hz"]))
-        gains = PidGains.from_config(driver["pid"], model.joint_names, model.limits.effort)
+        servo = model.config["transmission"] if cable else driver
+        gains = PidGains.from_config(servo["pid"], model.joint_names, model.limits.effort)
         if payload:
-            gains = gains.scaled(driver["payload_gain_scale"])
+            gains = gains.scaled(servo["payload_gain_scale"])
+        # Branch once: the rigid arm keeps its own step; the cable arm has the model of its transmissions.
+        self.drive = TransmissionModel.from_config(model.config, self.period) if cable else None
+        if cable:
+            self.step = self._step_cable
         self.pid = JointPid(gains, self.period)
         self.lower, self.upper = model.limits.lower, model.limits.upper
         self.stats = LoopStatistics()
@@ -142,15 +199,31 @@ class DriverCore:
         self._reset_to(model.home)
 
     def _reset_to(self, q):
-        self.sim.reset(q)
-        self.encoders.reset(q)
-        q_meas = self.encoders.position
+        if self.drive is None:
+            self.sim.reset(q)
+            self.encoders.reset(q)
+            q_meas = self.encoders.position
+        else:
+            q_meas = self._reset_cable(q)
         # Preload the integrator with the holding torque so the servo starts bumplessly.
         holding = self._holding_torque(q_meas)
         self.pid.reset(q_meas, integral_torque=holding)
         self._hold = q_meas.tolist()
         self._horizon = None
-        self._measurement = Measurement(0.0, 0, q_meas.tolist(), [0.0] * self.n, np.asarray(holding, dtype=float).tolist())
+        self._measurement = Measurement(0.0, 0, q_meas.tolist(), [0.0] * self.n,
+                                        np.asarray(holding, dtype=float).tolist(), self.sim.link_state())
+
+    def _reset_cable(self, q):
+        """Encoders reading ``q`` (rad), links at rest under gravity on the stretched cables; returns q_meas."""
+        drive = self.drive
+        C = drive.coupling.matrix()
+        rest = transmission_statics.equilibrium(q, self.sim.gravity_torque, drive.params.stiffness, C)
+        if not rest.success:
+            raise RuntimeError(f"no rest position of the links under gravity at the start: {rest.reason}")
+        self.sim.reset(rest.q)
+        drive.reset(rest.q.tolist(), link_load=self.sim.gravity_torque(rest.q).tolist())
+        self.encoders.reset(drive.phi)
+        return np.array(drive.coupling.solve(self.encoders.position.tolist()))
 
     # --- time -------------------------------------------------------------
 
@@ -322,10 +395,41 @@ class DriverCore:
         """Run one control period; returns the measurement taken at its start.
 
         The values travel as lists of floats from the encoders to the torques:
-        on eight joints that is several times cheaper than numpy.
+        on eight joints that is several times cheaper than numpy. This is the
+        rigid arm's step; the cable arm's instance runs :meth:`_step_cable`.
         """
         t = self.time
-        q_meas, qd_meas = self.encoders.read(self.sim.positions())
+        q_true, qd_true = self.sim.link_state()
+        q_meas, qd_meas = self.encoders.read(q_true)
+        reference, reference_velocity, feedforward = self._reference(t, q_meas)
+        torque = self.pid.update(reference, reference_velocity, q_meas, qd_meas, feedforward)
+        self.sim.step(torque)
+        measurement = Measurement(t, self.stamp_ns(), q_meas, qd_meas, torque, (q_true, qd_true))
+        with self._lock:
+            self._measurement = measurement
+        self._steps += 1
+        return measurement
+
+    def _step_cable(self):
+        """One control period of the cable arm (see the module): motor encoders, PID, transmissions, links."""
+        t = self.time
+        drive = self.drive
+        coupling = drive.coupling
+        q_true, qd_true = self.sim.link_state()
+        phi, phid = self.encoders.read(drive.phi)
+        q_meas, qd_meas = coupling.solve(phi), coupling.solve(phid)
+        reference, reference_velocity, feedforward = self._reference(t, q_meas)
+        torque = self.pid.update(reference, reference_velocity, q_meas, qd_meas, feedforward)
+        self.sim.step(drive.step(torque, q_true, qd_true))
+        measurement = Measurement(t, self.stamp_ns(), q_meas, qd_meas, torque, (q_true, qd_true))
+        with self._lock:
+            self._measurement = measurement
+        self._steps += 1
+        return measurement
+
+    def _reference(self, t, q_meas):
+        """Reference position, velocity and feed-forward (lists; rad, rad/s, N m) at ``t``, after the
+        pending request, the end of a stop ramp, a brake for lost commands and the watchdog."""
         if self._pending is not None:  # unlocked peek: a new command is at worst seen one step later
             self._take_pending(q_meas)
         horizon = self._horizon
@@ -345,13 +449,7 @@ class DriverCore:
             self._last_effort = feedforward
         if self.gravity_compensation:
             feedforward = [f + g for f, g in zip(feedforward, self.sim.gravity_torque(q_meas).tolist())]
-        torque = self.pid.update(reference, reference_velocity, q_meas, qd_meas, feedforward)
-        self.sim.step(torque)
-        measurement = Measurement(t, self.stamp_ns(), q_meas, qd_meas, torque)
-        with self._lock:
-            self._measurement = measurement
-        self._steps += 1
-        return measurement
+        return reference, reference_velocity, feedforward
 
     def _trip(self):
         """The motion's command stream stopped: count it; the controlled stop runs on, then the arm holds."""

@@ -73,6 +73,11 @@ class ArmSimulation:
         """Exact joint positions (rad), a list of floats: the servo loop's fast path."""
         return [s[0] for s in pybullet.getJointStates(self.body, self.joint_indices, physicsClientId=self.client)]
 
+    def link_state(self):
+        """Exact joint positions (rad) and velocities (rad/s) as two lists of floats: the servo loop's path."""
+        states = pybullet.getJointStates(self.body, self.joint_indices, physicsClientId=self.client)
+        return [s[0] for s in states], [s[1] for s in states]
+
     def step(self, torque):
         """Apply joint torques (N m, a list or an array) for one time step and advance the physics.
 
