@@ -4,6 +4,9 @@ from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 JOINT_STATES = "joint_states"
 EE_POSE = "ee_pose"
+#: The simulation's true link state (as Gazebo's ground-truth plugins publish it): no real Dexter has it.
+GROUND_TRUTH_JOINT_STATES = "ground_truth/joint_states"
+GROUND_TRUTH_EE_POSE = "ground_truth/ee_pose"
 MOTION_REQUEST = "motion_request"
 PLANNED_TRAJECTORY = "planned_trajectory"
 JOINT_COMMAND = "joint_command"

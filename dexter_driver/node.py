@@ -63,7 +63,7 @@ class DriverNode(Node):
         self.p = p
         self.core = DriverCore(self.model, control_rate_hz=p.control_rate_hz, command_timeout=p.command_timeout,
                                payload=p.payload, gravity_compensation=p.gravity_compensation, gui=p.gui,
-                               brake_after=p.brake_after)
+                               brake_after=p.brake_after, transmission=p.transmission)
         self.declare_parameter("robot_description", build_urdf(self.model, payload=p.payload))
         # Realtime stamps look like wall time; fast-mode stamps are sim time from 0 (published on /clock).
         self.epoch_ns = 0 if p.fast else time.time_ns()

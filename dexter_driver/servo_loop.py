@@ -6,6 +6,9 @@ writes the encoder reading to the read server's shared memory; every
 publishes ``joint_states``, ``ee_pose`` (and ``/clock`` in fast mode) and, in
 fast mode during a motion, waits for the command answering that state
 (lockstep), so that the closed loop does not depend on the machine's speed.
+With each state it publishes the simulation's true link state on
+``ground_truth/joint_states`` and ``ground_truth/ee_pose`` (a simulation
+privilege: the real arm measures only its motor encoders).
 
 ``joint_command`` is taken by this thread itself, from a node of its own that
 no executor spins: no hand-over between threads from a state to the command
@@ -67,6 +70,11 @@ class ServoLoop:
         self._state_msg = JointState(name=list(core.model.joint_names))
         self._pose_msg = PoseStamped()
         self._pose_msg.header.frame_id = "base_link"
+        self.truth_state_pub = node.create_publisher(JointState, topics.GROUND_TRUTH_JOINT_STATES, topics.STREAM_DEPTH)
+        self.truth_pose_pub = node.create_publisher(PoseStamped, topics.GROUND_TRUTH_EE_POSE, topics.STREAM_DEPTH)
+        self._truth_msg = JointState(name=list(core.model.joint_names))
+        self._truth_pose_msg = PoseStamped()
+        self._truth_pose_msg.header.frame_id = "base_link"
         self._servo_node = rclpy.create_node(SERVO_NODE_NAME, namespace=node.get_namespace(), context=node.context)
         self._command_sub = self._servo_node.create_subscription(JointCommand, topics.JOINT_COMMAND, gate.apply,
                                                                  topics.RELIABLE)
@@ -162,8 +170,23 @@ class ServoLoop:
         pose.header.stamp = stamp
         transform_to_pose_msg(self.kinematics.fk(position), pose.pose)
         self.ee_pose_pub.publish(pose)
+        if m.truth is not None:
+            self._publish_truth(m, stamp)
         if self.clock_pub is not None:
             self.clock_pub.publish(Clock(clock=stamp))
+
+    def _publish_truth(self, m, stamp):
+        """The true link angles and rates (no effort: the encoders' message carries the applied torques)."""
+        msg = self._truth_msg
+        msg.header.stamp = stamp
+        position, velocity = m.truth
+        msg.position = array.array("d", position)
+        msg.velocity = array.array("d", velocity)
+        self.truth_state_pub.publish(msg)
+        pose = self._truth_pose_msg
+        pose.header.stamp = stamp
+        transform_to_pose_msg(self.kinematics.fk(position), pose.pose)
+        self.truth_pose_pub.publish(pose)
 
     @property
     def alive(self):

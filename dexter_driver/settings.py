@@ -5,6 +5,8 @@ from enum import Enum
 
 from dexter_model.settings import SettingsBase, setting
 
+from .hardware.transmission import Transmission
+
 
 class Mode(str, Enum):
     """How simulated time relates to the wall clock."""
@@ -32,6 +34,10 @@ class DriverSettings(SettingsBase):
                                    config_key="driver.state_rate_hz", low=1.0, high=1000.0)
     command_timeout: float = setting("s of simulated time past the last joint_command sample before the arm holds",
                                      config_key="driver.command_timeout_s", low=0.001, high=10.0)
+    transmission: str = setting(
+        "cable: the Dexter's elastic, coupled transmissions with motor-side encoders (the driver reports the "
+        "decoupled encoders; the true links go to ground_truth/*); rigid: an ideal arm whose encoders read the links",
+        default=Transmission.CABLE.value, choices=tuple(t.value for t in Transmission))
     payload: bool = setting("simulate the configured 2 kg payload at the end effector", default=False)
     gravity_compensation: bool = setting(
         "add the simulator's gravity torque inside the driver (off: the controller's feed-forward provides it)",

@@ -22,7 +22,6 @@ encoder values) and, apart, the true link state of the simulation (ground
 truth, which the real arm cannot measure).
 """
 
-import enum
 import threading
 from dataclasses import dataclass
 
@@ -35,14 +34,7 @@ from .pid import JointPid, PidGains
 from .reference import Horizon, stop_ramp, validate_horizon
 from .requests import Finish, Hold, Stop, Track
 from .sim import ArmSimulation
-from .transmission import TransmissionModel
-
-
-class Transmission(str, enum.Enum):
-    """What lies between the motors and the links."""
-
-    CABLE = "cable"  # the Dexter: elastic, coupled cables (J2..J7) and gears (J0, J1), motor-side encoders
-    RIGID = "rigid"  # an ideal arm: the encoders read the links, the torques act on them
+from .transmission import Transmission, TransmissionModel
 
 
 class Measurement:

@@ -38,6 +38,7 @@ highest mode ``w``; it rings at ``(2/h) asin(h w / 2)``, 0.7 % fast at
 (a margin of 25 % to the stability limit).
 """
 
+import enum
 import math
 
 import numpy as np
@@ -48,6 +49,13 @@ from dexter_model.transmission_params import (  # noqa: F401 - the model's data,
 from .friction import DahlFriction
 
 MAX_STEP_OMEGA = 1.5  # largest h * w accepted; symplectic Euler is stable below 2
+
+
+class Transmission(str, enum.Enum):
+    """What the driver simulates between the motors and the links (its ``transmission`` parameter)."""
+
+    CABLE = "cable"  # the Dexter: elastic, coupled cables (J2..J7) and gears (J0, J1), motor-side encoders
+    RIGID = "rigid"  # an ideal arm: the encoders read the links, the torques act on them
 
 
 def check_step(params, period, link_inertia=None, names=None):
