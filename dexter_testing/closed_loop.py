@@ -49,7 +49,8 @@ class Setup:
         self.dynamics.close()
 
 
-def make_setup(mode=None, payload=False, controller_knows_payload=None, model=None, **tracker_overrides):
+def make_setup(mode=None, payload=False, controller_knows_payload=None, model=None, transmission="cable",
+               **tracker_overrides):
     """Driver core + tracker configured like the nodes' defaults.
 
     Parameters
@@ -61,6 +62,8 @@ def make_setup(mode=None, payload=False, controller_knows_payload=None, model=No
     controller_knows_payload : bool, optional
         The controller's dynamics model includes the payload (default: same as ``payload``).
     model : RobotModel, optional
+    transmission : str
+        The driver core's transmission, ``cable`` (the Dexter, as the driver's default) or ``rigid``.
     **tracker_overrides
         Keywords of :meth:`dexter_control.tracking.Tracker.from_config` (e.g. ``tolerances``).
     """
@@ -68,9 +71,12 @@ def make_setup(mode=None, payload=False, controller_knows_payload=None, model=No
     knows = payload if controller_knows_payload is None else bool(controller_knows_payload)
     driver = model.config["driver"]
     core = DriverCore(model, control_rate_hz=float(driver["control_rate_hz"]),
-                      command_timeout=float(driver["command_timeout_s"]), payload=payload)
+                      command_timeout=float(driver["command_timeout_s"]), payload=payload,
+                      transmission=transmission)
     dynamics = DynamicsModel(model, payload=knows)
-    tracker = Tracker.from_config(model, dynamics, mode=mode, **tracker_overrides)
+    if mode is not None:  # None: the configured mode (an override of None would be refused)
+        tracker_overrides["mode"] = mode
+    tracker = Tracker.from_config(model, dynamics, **tracker_overrides)
     decimation = max(1, int(round(core.rate * tracker.period)))
     return Setup(model, core, tracker, dynamics, tracker.mode, payload, knows, decimation,
                  PlannerSettings.from_config(model.config))
@@ -118,7 +124,10 @@ class Trace:
     motion to its terminal status; ``ref_*`` the controller ticks (reference =
     the tracker's position reference for that instant, true = simulator
     state at that instant); ``settle_*`` the held arm after the terminal
-    status.
+    status. The ``*_encoder`` twins hold the encoder reading at the same
+    instants: what the driver reports and its servo closes on (equal to the
+    true state within an encoder count on the rigid arm; off it by the cables'
+    give on the cable arm).
     """
 
     times: np.ndarray
@@ -137,6 +146,9 @@ class Trace:
     refused_commands: int = 0
     watchdog_trips: int = 0
     extra: dict = field(default_factory=dict)
+    q_encoder: np.ndarray = None
+    ref_encoder: np.ndarray = None
+    settle_q_encoder: np.ndarray = None
 
     @property
     def state_name(self):
@@ -150,6 +162,11 @@ class Trace:
     def final_q_true(self):
         """True joint positions at the end of the settle period."""
         return self.settle_q_true[-1] if len(self.settle_q_true) else self.q_true[-1]
+
+    @property
+    def final_q_encoder(self):
+        """Encoder joint positions (the driver's reading) at the end of the settle period."""
+        return self.settle_q_encoder[-1] if len(self.settle_q_encoder) else self.q_encoder[-1]
 
 
 def _apply(core, cmd):
@@ -189,6 +206,7 @@ def run_move(setup, move, settle_s=0.5, max_extra_s=None):
     if max_extra_s is None:
         max_extra_s = tracker.tolerances.goal_time + 1.0
     times, q_true, ref_t, ref_q, ref_true = [], [], [], [], []
+    q_enc, ref_enc = [], []
     start_time = None
     status = None
     end_time = None
@@ -198,6 +216,7 @@ def run_move(setup, move, settle_s=0.5, max_extra_s=None):
         m = core.step()  # measurement taken at the start of this step (time m.time, true state q_now)
         times.append(m.time)
         q_true.append(q_now)
+        q_enc.append(m.values[0])
         if (core.steps - 1) % setup.decimation:
             continue
         cmd, st = tracker.update(m.time, m.position, m.velocity)
@@ -208,6 +227,7 @@ def run_move(setup, move, settle_s=0.5, max_extra_s=None):
             ref_t.append(m.time)
             ref_q.append(cmd.position[0].copy())
             ref_true.append(q_now)
+            ref_enc.append(m.values[0])
         reason = _apply(core, cmd)
         if reason:
             core.hold()
@@ -221,18 +241,24 @@ def run_move(setup, move, settle_s=0.5, max_extra_s=None):
             core.hold()
             end_time = m.time
             break
-    settle_t, settle_q = [], []
+    settle_t, settle_q, settle_enc = [], [], []
     for _ in range(int(round(settle_s * core.rate))):
         q_now = core.sim.state()[0]
         m = core.step()
         settle_t.append(m.time)
         settle_q.append(q_now)
-    settle_t.append(core.time)
-    settle_q.append(core.sim.state()[0])
+        settle_enc.append(m.values[0])
+    q_now = core.sim.state()[0]
+    m = core.step()
+    settle_t.append(m.time)
+    settle_q.append(q_now)
+    settle_enc.append(m.values[0])
     return Trace(np.array(times), np.array(q_true), np.array(ref_t), np.array(ref_q).reshape(-1, setup.model.n),
                  np.array(ref_true).reshape(-1, setup.model.n), np.array(settle_t), np.array(settle_q), status,
                  plan.duration, end_time - start_time, start_time, move.goal_T, move.goal_q,
-                 core.stats.refused_commands - refused0, core.stats.watchdog_trips - trips0)
+                 core.stats.refused_commands - refused0, core.stats.watchdog_trips - trips0,
+                 q_encoder=np.array(q_enc), ref_encoder=np.array(ref_enc).reshape(-1, setup.model.n),
+                 settle_q_encoder=np.array(settle_enc))
 
 
 __all__ = ["Setup", "MovePlan", "Trace", "make_setup", "plan_joint", "plan_cartesian", "run_move"]

@@ -65,7 +65,7 @@ def test_joint_move_succeeds_within_goal_tolerance(closed_loop):
     goal = MODEL.home + np.radians([10.0, -5.0, 8.0, 0.0, 6.0, 0.0, -7.0, 4.0])
     trace = run_move(closed_loop, plan_joint(closed_loop, goal, 1.0), settle_s=0.5)
     assert trace.succeeded, trace.status.message
-    assert np.degrees(np.abs(trace.final_q_true - goal)).max() <= 0.01
+    assert np.degrees(np.abs(trace.final_q_encoder - goal)).max() <= 0.01
 
 
 def test_cartesian_move_stays_on_the_line(closed_loop):
@@ -79,10 +79,10 @@ def test_cartesian_move_stays_on_the_line(closed_loop):
     assert trace.succeeded, trace.status.message
     a, b = T0[:3, 3], T1[:3, 3]
     u = (b - a) / np.linalg.norm(b - a)
-    offsets = np.array([MODEL.fk(q)[:3, 3] for q in trace.q_true]) - a
+    offsets = np.array([MODEL.fk(q)[:3, 3] for q in trace.q_encoder]) - a
     deviation = np.linalg.norm(offsets - np.outer(offsets @ u, u), axis=1)
     assert 1000.0 * deviation.max() <= 0.5
-    assert 1000.0 * np.linalg.norm(MODEL.fk(trace.final_q_true)[:3, 3] - b) <= 0.05
+    assert 1000.0 * np.linalg.norm(MODEL.fk(trace.final_q_encoder)[:3, 3] - b) <= 0.05
 
 
 TIGHT_PATH = dataclasses.replace(Tolerances.from_config(CONTROLLER, MODEL.joint_names),
@@ -97,8 +97,8 @@ def test_path_tolerance_violation_aborts_and_holds(closed_loop):
     assert "path tolerance" in trace.status.message
     assert not closed_loop.tracker.active
     # Held where it was when the motion was aborted, far from the goal; at rest by the end of the hold.
-    assert np.degrees(abs(trace.final_q_true[0] - goal[0])) > 15.0
-    assert np.degrees(np.ptp(trace.settle_q_true[-100:], axis=0)).max() < 0.001
+    assert np.degrees(abs(trace.final_q_encoder[0] - goal[0])) > 15.0
+    assert np.degrees(np.ptp(trace.settle_q_encoder[-100:], axis=0)).max() < 0.001
 
 
 def test_success_needs_the_goal_held_for_the_settle_time(dynamics):
