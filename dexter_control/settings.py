@@ -23,6 +23,11 @@ class ControllerSettings(SettingsBase):
         "operational-space correction: position gain k_p, dimensionless (both 0 = off)",
         config_key="controller.cartesian_position_gain", low=0.0, high=5.0)
     payload: bool = setting("the controller's dynamics model includes the configured payload", default=False)
+    elasticity_compensation: bool = setting(
+        "static compensation of the elastic transmissions (driver transmission:=cable): track the links estimated "
+        "from the encoders and the stiffness model under gravity (and the payload when known), and pre-deflect "
+        "the encoder references so that the true links, not only the encoders, reach the goal; off: the encoders "
+        "reach it, as the Dexter's own controller does", default=False)
     status_period: float = setting("spacing of EXECUTING reports, s of sim time",
                                    config_key="controller.status_period_s", low=0.001, high=10.0)
 

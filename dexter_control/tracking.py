@@ -11,6 +11,7 @@ import numpy as np
 
 from dexter_model.motion_state import ErrorCode, MotionState
 from dexter_model.trajectory import SampledTrajectory
+from dexter_model.transmission_statics import StaticCompensation
 
 from .laws import OperationalSpaceCorrection, feedforward, task_error
 from .settings import ControllerSettings
@@ -103,6 +104,7 @@ class _Motion:
     max_error: float = 0.0
     last_status: float = -math.inf
     errors: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    start_offset: np.ndarray = None  # compensation: estimated links at the start minus the plan's start, rad
 
 
 class Tracker:
@@ -128,10 +130,16 @@ class Tracker:
         Position gain ``k_p`` of the correction (dimensionless); both 0 disable it.
     status_period : float
         Spacing of EXECUTING reports, s of sim time.
+    compensation : dexter_model.transmission_statics.StaticCompensation, optional
+        Elasticity compensation: the tracker follows and checks the links estimated from the encoders
+        (``compensation.links``) and commands the encoder references that rest the links on the
+        trajectory (``compensation.encoder_reference``; the feed-forward stays that of the links). The
+        plan starts at the encoder reading; the difference to the estimated links is blended away
+        along the motion's duration, so the reference does not jump. None: encoder space throughout.
     """
 
     def __init__(self, model, dynamics, mode, period, horizon, tolerances, cartesian_gain, status_period=0.1,
-                 cartesian_position_gain=0.0):
+                 cartesian_position_gain=0.0, compensation=None):
         self.model = model
         self.dynamics = dynamics
         self.mode = mode
@@ -141,6 +149,7 @@ class Tracker:
         self.correction = (OperationalSpaceCorrection(model, cartesian_gain, cartesian_position_gain)
                            if cartesian_gain > 0 or cartesian_position_gain > 0 else None)
         self.status_period = float(status_period)
+        self.compensation = compensation
         self.motion = None
         self._now = None
 
@@ -152,8 +161,10 @@ class Tracker:
         """
         if tolerances is None:
             tolerances = Tolerances.from_config(model.config["controller"], model.joint_names)
+        compensation = (StaticCompensation.from_config(model.config, dynamics.gravity)
+                        if settings.elasticity_compensation else None)
         return cls(model, dynamics, settings.mode, settings.period, settings.horizon_samples, tolerances,
-                   settings.cartesian_gain, settings.status_period, settings.cartesian_position_gain)
+                   settings.cartesian_gain, settings.status_period, settings.cartesian_position_gain, compensation)
 
     @classmethod
     def from_config(cls, model, dynamics, config=None, tolerances=None, **overrides):
@@ -221,11 +232,18 @@ class Tracker:
         if m is None:
             return None, None
         self._now = t
+        comp = self.compensation
+        if comp is not None:
+            q = comp.links(q)
         if m.start_time is None:
             m.start_time = t
+            if comp is not None:
+                m.start_offset = q - m.trajectory.q_start
         tau = t - m.start_time
         ts = tau + self.offsets
         Q, QD, QDD = m.trajectory.sample_many(ts)
+        if m.start_offset is not None:
+            Q, QD = self._blend_start(m, ts, Q, QD)
         reference = Q[0].copy()
         if m.cartesian and self.correction is not None:
             offset, rate = self.correction.correct(reference, q, m.free)
@@ -247,18 +265,32 @@ class Tracker:
             elif m.settled_since is None:
                 m.settled_since = t
             if inside and t - m.settled_since >= self.tolerances.settle_time - 1e-9:
-                return self._end(MotionState.SUCCEEDED, errors, f"goal reached: {detail}", hold_position=Q[0].copy())
+                hold = Q[0].copy() if comp is None else comp.encoder_reference(Q[0])
+                return self._end(MotionState.SUCCEEDED, errors, f"goal reached: {detail}", hold_position=hold)
             if tau > m.trajectory.duration + self.tolerances.goal_time:
                 return self._end(MotionState.ABORTED, errors, f"goal not reached {self.tolerances.goal_time:.1f} s "
                                  f"after the planned end: {detail}; arm holding",
                                  error_code=ErrorCode.GOAL_TOLERANCE_VIOLATED)
         effort = self._horizon_feedforward(Q, QD, QDD)
+        if comp is not None:
+            Q = np.array([comp.encoder_reference(row) for row in Q])
         command = Command(self.offsets.copy(), Q, QD, effort)
         status = None
         if t - m.last_status >= self.status_period - 1e-9:
             m.last_status = t
             status = self._status(MotionState.EXECUTING, errors, "executing")
         return command, status
+
+    @staticmethod
+    def _blend_start(m, ts, Q, QD):
+        """Fade the start offset out linearly over the trajectory's duration (position and its rate)."""
+        duration = m.trajectory.duration
+        if duration <= 0.0:
+            return Q, QD
+        remaining = np.clip(1.0 - ts / duration, 0.0, 1.0)
+        moving = (ts < duration).astype(float)
+        return (Q + remaining[:, None] * m.start_offset,
+                QD - moving[:, None] * (m.start_offset / duration))
 
     def _end(self, state, errors, message, hold_position=None, error_code=ErrorCode.SUCCESSFUL):
         """End the motion: a hold command (at ``hold_position``, default the measured one) and its final status."""

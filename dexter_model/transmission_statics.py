@@ -198,3 +198,53 @@ def equilibrium(q_encoder, load, stiffness, coupling, tolerance=1e-9, max_iterat
     return Equilibrium(False, q, max_iterations, residual,
                        f"no rest position within {max_iterations} iterations (last step {step:.3g} rad): the load "
                        f"changes with the sag as fast as the transmissions resist it")
+
+
+class StaticCompensation:
+    """Static compensation of the elastic joints: encoder references that rest the links on their goal.
+
+    The controller's side of :func:`pre_deflected_reference`, with the compliance
+    formed once: a reference ``q`` of the links becomes the encoder reference
+    ``q + (C^T K C)^-1 load(q)``, and an encoder reading ``q_enc`` stands for
+    the links at ``q`` solving ``q = q_enc - (C^T K C)^-1 load(q)``.
+
+    Parameters
+    ----------
+    stiffness, coupling
+        As :func:`joint_compliance`.
+    load : callable
+        ``load(q) -> joint torques`` (N m) the links need at rest, e.g. gravity with the known payload.
+    """
+
+    def __init__(self, stiffness, coupling, load):
+        self.compliance = joint_compliance(stiffness, coupling)
+        self.load = load
+
+    @classmethod
+    def from_config(cls, config, load):
+        """The compensation of a robot configuration's transmissions (stiffness and routing)."""
+        from .transmission_params import parameters_from_config
+
+        params, coupling = parameters_from_config(config)
+        return cls(params.stiffness, coupling.matrix(), load)
+
+    def deflection(self, q):
+        """``(C^T K C)^-1 load(q)``: how far the links rest short of the encoder reading, rad."""
+        return self.compliance @ np.asarray(self.load(q), dtype=float)
+
+    def encoder_reference(self, q):
+        """Encoder reference (rad) that rests the links at ``q`` (rad)."""
+        q = np.asarray(q, dtype=float)
+        return q + self.deflection(q)
+
+    def links(self, q_encoder, iterations=2):
+        """The links (rad) an encoder reading ``q_encoder`` (rad) stands for at rest.
+
+        Fixed-point steps of :func:`equilibrium`; each shrinks the error by ``|dload/dq| / K``
+        (below 1 % on the Dexter), so two leave it far under an encoder count.
+        """
+        q_encoder = np.asarray(q_encoder, dtype=float)
+        q = q_encoder
+        for _ in range(iterations):
+            q = q_encoder - self.deflection(q)
+        return q

@@ -33,6 +33,8 @@ def run_fresh_move():
         assert response.success, response.message
         wait_until(lambda: any(s.state == MotionStatus.SUCCEEDED for s in statuses), 30, what="status")
         end = [stamp_s(s) for s in statuses if s.state == MotionStatus.SUCCEEDED][0]
+        # joint_states and motion_status are separate topics: the last states may arrive after the status.
+        wait_until(lambda: states and stamp_s(states[-1]) >= end, 30, what="the states up to the status")
         # Up to the state that completed the motion: afterwards the simulation pauses when it gets to it.
         return [(m.header.stamp.sec, m.header.stamp.nanosec, tuple(m.position)) for m in states if stamp_s(m) <= end]
     finally:

@@ -188,15 +188,24 @@ class DriverCore:
         self._tripped_motion = 0
         self.braking = False
         self._zeros = [0.0] * self.n
-        self._reset_to(model.home)
+        self.reset(model.home)
 
-    def _reset_to(self, q):
+    def reset(self, q, settled=True):
+        """Place the arm at rest with its encoders reading ``q`` (rad) and hold there (loop thread only).
+
+        ``settled`` (cable arm): the links rest under gravity on the stretched cables; False: the links
+        at ``q`` on unstretched cables, from where they sag once the servo runs (the rigid arm ignores it).
+        """
+        q = np.asarray(q, dtype=float)
+        self._pending = None
+        self._forget_commands()
+        self._last_effort = self._zeros
         if self.drive is None:
             self.sim.reset(q)
             self.encoders.reset(q)
             q_meas = self.encoders.position
         else:
-            q_meas = self._reset_cable(q)
+            q_meas = self._reset_cable(q, settled)
         # Preload the integrator with the holding torque so the servo starts bumplessly.
         holding = self._holding_torque(q_meas)
         self.pid.reset(q_meas, integral_torque=holding)
@@ -205,15 +214,19 @@ class DriverCore:
         self._measurement = Measurement(0.0, 0, q_meas.tolist(), [0.0] * self.n,
                                         np.asarray(holding, dtype=float).tolist(), self.sim.link_state())
 
-    def _reset_cable(self, q):
-        """Encoders reading ``q`` (rad), links at rest under gravity on the stretched cables; returns q_meas."""
+    def _reset_cable(self, q, settled):
+        """Encoders reading ``q`` (rad), links at rest on the cables (see :meth:`reset`); returns q_meas."""
         drive = self.drive
-        C = drive.coupling.matrix()
-        rest = transmission_statics.equilibrium(q, self.sim.gravity_torque, drive.params.stiffness, C)
-        if not rest.success:
-            raise RuntimeError(f"no rest position of the links under gravity at the start: {rest.reason}")
-        self.sim.reset(rest.q)
-        drive.reset(rest.q.tolist(), link_load=self.sim.gravity_torque(rest.q).tolist())
+        if settled:
+            C = drive.coupling.matrix()
+            rest = transmission_statics.equilibrium(q, self.sim.gravity_torque, drive.params.stiffness, C)
+            if not rest.success:
+                raise RuntimeError(f"no rest position of the links under gravity at {q.tolist()} rad: {rest.reason}")
+            links, load = rest.q, self.sim.gravity_torque(rest.q).tolist()
+        else:
+            links, load = q, None
+        self.sim.reset(links)
+        drive.reset(links.tolist(), link_load=load)
         self.encoders.reset(drive.phi)
         return np.array(drive.coupling.solve(self.encoders.position.tolist()))
 
