@@ -237,11 +237,12 @@ class StaticCompensation:
         q = np.asarray(q, dtype=float)
         return q + self.deflection(q)
 
-    def links(self, q_encoder, iterations=2):
+    def links(self, q_encoder, iterations=4):
         """The links (rad) an encoder reading ``q_encoder`` (rad) stands for at rest.
 
-        Fixed-point steps of :func:`equilibrium`; each shrinks the error by ``|dload/dq| / K``
-        (below 1 % on the Dexter), so two leave it far under an encoder count.
+        Fixed-point steps of :func:`equilibrium`; each shrinks the error by about ``|dload/dq| / K``
+        (3 % on the Dexter stretched horizontally with its payload, where the first step is 3.5e-4 rad
+        off), so four leave it below 1e-8 rad, far under an encoder count (3e-6 rad).
         """
         q_encoder = np.asarray(q_encoder, dtype=float)
         q = q_encoder
