@@ -20,7 +20,10 @@ Four measurements, all in this process:
    wall clock: the same counters (the loop's CPU then includes the system
    calls of its pacing sleeps).
 
-1-3 are measured at control_rate_hz 1000 and 3000 (state published at 250 Hz of sim time).
+1-3 are measured at control_rate_hz 1000 and 3000 (state published at 250 Hz of sim time), each for
+both transmissions: ``cable`` (the default: motor encoders decoupled through C^-1, the transmission
+model between the PID and the links, the ground-truth topics) and ``rigid``. Targets at 1 kHz: cable
+<= 60 us, rigid <= 50 us per cycle.
 
 Usage::
 
@@ -42,7 +45,8 @@ from _report import machine_line, pct, table  # noqa: E402
 
 from dexter_testing.environment import BENCH_DOMAINS, isolate, other_nodes  # noqa: E402
 
-TARGET_US = 50.0
+TARGET_US = {"cable": 60.0, "rigid": 50.0}
+TRANSMISSIONS = ("cable", "rigid")
 
 
 def stats_us(ns):
@@ -63,34 +67,44 @@ def time_calls(fn, count):
     return cpu, wall
 
 
-def bench_core(model, rate, steps, part_calls):
+def bench_core(model, rate, steps, part_calls, transmission):
     """``core.step()`` per call, then the parts of one step, each timed in its own loop (thread CPU, median us).
 
     Returns (cpu ns, wall ns, {part: median us}).
     """
     from dexter_driver.hardware.core import DriverCore
 
-    core = DriverCore(model, control_rate_hz=rate)
+    core = DriverCore(model, control_rate_hz=rate, transmission=transmission)
     try:
         for _ in range(500):
             core.step()
         cpu, wall = time_calls(core.step, steps)
-        q = core.sim.positions()
+        q, qd = core.sim.link_state()
         qm, qdm = core.encoders.read(q)
         torque = core.pid.update(core._hold, core._zeros, qm, qdm, core._zeros)
         parts = {
-            "sim.positions() (getJointStates)": lambda: core.sim.positions(),
+            "sim.link_state() (getJointStates)": lambda: core.sim.link_state(),
             "encoders.read()": lambda: core.encoders.read(q),
             "pid.update()": lambda: core.pid.update(core._hold, core._zeros, qm, qdm, core._zeros),
             "sim.step() (set torques + stepSimulation)": lambda: core.sim.step(torque),
         }
+        if core.drive is not None:
+            drive = core.drive
+            parts["decoupling C^-1 (position + velocity)"] = lambda: (drive.coupling.solve(qm),
+                                                                      drive.coupling.solve(qdm))
+            parts["transmission step (motors, cables, friction)"] = lambda: drive.step(core._zeros, q, qd)
         breakdown = {name: float(np.median(time_calls(fn, part_calls)[0])) / 1e3 for name, fn in parts.items()}
     finally:
         core.close()
     return cpu, wall, breakdown
 
 
-def bench_node(rate, windows, publish_calls, mode="fast"):
+def label(key):
+    """``cable 1000 Hz`` for the key (transmission, rate)."""
+    return f"{key[0]} {key[1]:.0f} Hz"
+
+
+def bench_node(rate, windows, publish_calls, mode="fast", transmission="cable"):
     """Run the real DriverNode (fast: unpaced; realtime: paced to the wall clock); per-window us/cycle from
     its counters, then time ServoLoop.publish_state."""
     import rclpy
@@ -99,7 +113,7 @@ def bench_node(rate, windows, publish_calls, mode="fast"):
     from dexter_driver.node import DriverNode
 
     rclpy.init(args=["--ros-args", "--log-level", "warn", "-p", f"mode:={mode}", "-p", "fast_idle_rtf:=-1.0",
-                     "-p", f"control_rate_hz:={rate:.1f}"])
+                     "-p", f"control_rate_hz:={rate:.1f}", "-p", f"transmission:={transmission}"])
     node = executor = spinner = None
     result = {}
     try:
@@ -166,13 +180,13 @@ def main():
     print(machine_line())
     print(f"ROS_DOMAIN_ID {domain}, discovery LOCALHOST; {steps} core steps, {windows} x 1 s node windows per rate\n")
 
-    rates = (1000.0, 3000.0)
+    rates = [(t, r) for t in TRANSMISSIONS for r in (1000.0, 3000.0)]
     core_res, breakdown, node_res = {}, {}, {}
-    for rate in rates:
-        cpu, wall, breakdown[rate] = bench_core(model, rate, steps, max(2000, steps // 10))
-        core_res[rate] = (cpu, wall)
-    for rate in rates:
-        node_res[rate] = bench_node(rate, windows, publish_calls)
+    for key in rates:
+        cpu, wall, breakdown[key] = bench_core(model, key[1], steps, max(2000, steps // 10), key[0])
+        core_res[key] = (cpu, wall)
+    for key in rates:
+        node_res[key] = bench_node(key[1], windows, publish_calls, transmission=key[0])
     realtime = bench_node(1000.0, windows, publish_calls, mode="realtime")
 
     print("1. DriverCore.step() alone (physics + encoders + reference + PID), per call")
@@ -180,15 +194,15 @@ def main():
     for rate in rates:
         cpu, wall = core_res[rate]
         c, w = stats_us(cpu), stats_us(wall)
-        rows.append([f"{rate:.0f} Hz", f"{c[0]:.1f}", f"{c[1]:.1f}", f"{c[2]:.1f}", f"{w[0]:.1f}", f"{w[1]:.1f}",
+        rows.append([label(rate), f"{c[0]:.1f}", f"{c[1]:.1f}", f"{c[2]:.1f}", f"{w[0]:.1f}", f"{w[1]:.1f}",
                      f"{w[2]:.1f}"])
     print(table(["rate", "CPU p50 us", "CPU p99 us", "CPU mean us", "wall p50 us", "wall p99 us",
                       "wall mean us"], rows))
     print("\n   breakdown (each part timed in its own loop, thread CPU median us)")
     names = list(breakdown[rates[0]])
-    rows = [[n] + [f"{breakdown[r][n]:.1f}" for r in rates] for n in names]
+    rows = [[n] + [f"{breakdown[r][n]:.1f}" if n in breakdown[r] else "-" for r in rates] for n in names]
     rows.append(["sum of parts"] + [f"{sum(breakdown[r].values()):.1f}" for r in rates])
-    print(table(["part"] + [f"{r:.0f} Hz" for r in rates], rows))
+    print(table(["part"] + [label(r) for r in rates], rows))
 
     print("\n2. ServoLoop.publish_state (JointState + PoseStamped + Clock + model.fk), no subscriber, per call")
     rows = []
@@ -197,7 +211,7 @@ def main():
         c, w = stats_us(res["publish"][0]), stats_us(res["publish"][1])
         fk = stats_us(res["fk"][0])
         dec = res["decimation"]
-        rows.append([f"{rate:.0f} Hz", f"1/{dec}", f"{c[0]:.1f}", f"{c[1]:.1f}", f"{w[0]:.1f}", f"{fk[0]:.1f}",
+        rows.append([label(rate), f"1/{dec}", f"{c[0]:.1f}", f"{c[1]:.1f}", f"{w[0]:.1f}", f"{fk[0]:.1f}",
                      f"{c[0] / dec:.1f}"])
     print(table(["rate", "every", "CPU p50 us", "CPU p99 us", "wall p50 us", "of which fk p50 us",
                       "amortised us/cycle"], rows))
@@ -213,8 +227,8 @@ def main():
         med = float(np.median(us))
         core_p50 = stats_us(core_res[rate][0])[0]
         pub_amortised = stats_us(res["publish"][0])[0] / res["decimation"]
-        rows.append([f"{rate:.0f} Hz", len(us), f"{med:.1f}", f"{min(us):.1f}", f"{max(us):.1f}",
-                     f"{np.median(sps):.0f}", f"{np.median(sps) / rate:.2f}", f"{np.median(proc):.1f}",
+        rows.append([label(rate), len(us), f"{med:.1f}", f"{min(us):.1f}", f"{max(us):.1f}",
+                     f"{np.median(sps):.0f}", f"{np.median(sps) / rate[1]:.2f}", f"{np.median(proc):.1f}",
                      f"{core_p50 + pub_amortised:.1f}"])
         summary.append((rate, med))
         if res["foreign"]:
@@ -225,7 +239,7 @@ def main():
           " executor thread and DDS threads)")
     print("   per-window us/cycle:")
     for rate in rates:
-        print(f"     {rate:.0f} Hz: " + ", ".join(f"{w['us_per_cycle']:.1f}" for w in node_res[rate]["windows"]))
+        print(f"     {label(rate)}: " + ", ".join(f"{w['us_per_cycle']:.1f}" for w in node_res[rate]["windows"]))
 
     us = [w["us_per_cycle"] for w in realtime["windows"]]
     sps = [w["steps_per_s"] for w in realtime["windows"]]
@@ -238,15 +252,17 @@ def main():
           " DDS threads and the idle executor's timers)")
     summary.append(("1000 Hz realtime", float(np.median(us))))
 
-    print("\nComparison against the target (<= 50 us per cycle at 1 kHz, median window):")
+    print("\nComparison against the targets (1 kHz, median window: cable <= 60 us, rigid <= 50 us per cycle):")
     for rate, med in summary:
         if isinstance(rate, str):
             print(f"  {rate}: {med:.1f} us/cycle  (info: adds the pacing sleep and the cold caches after it, which"
                   " are not physics, PID or publishing)")
             continue
-        verdict = ("PASS" if med <= TARGET_US else "FAIL") if rate == 1000.0 else "(info)"
-        print(f"  {rate:.0f} Hz: {med:.1f} us/cycle  {verdict}   "
-              f"= {100 * med * rate / 1e6:.1f} % of one core at real time")
+        target = TARGET_US[rate[0]]
+        verdict = (f"PASS (<= {target:.0f})" if med <= target else f"FAIL (> {target:.0f})") \
+            if rate[1] == 1000.0 else "(info)"
+        print(f"  {label(rate)}: {med:.1f} us/cycle  {verdict}   "
+              f"= {100 * med * rate[1] / 1e6:.1f} % of one core at real time")
     return 0
 
 

@@ -128,8 +128,8 @@ transmission:
   # Ki = p^3 B, setpoint weight 0.5, integral limits as driver.pid. p is the smaller of
   # 3x the rigid design pole and the pole at which h Kd (payload scale included) reaches
   # 0.8 B_hf, B_hf = 1 / (C^-1 (k^2 J_m)^-1 C^-T)_jj the least rotor inertia the joint's
-  # servo can meet. The prototype loop stayed stable at 2.5x these gains, with and
-  # without payload.
+  # servo can meet. The cable servo loop, in its first form (a prototype
+  # since merged into the driver core), stayed stable at 2.5x these gains, with and without payload.
   pid:
     J0: {kp_nm_per_rad: 14776.0, ki_nm_per_rad_s: 132990.0, kd_nm_s_per_rad: 547.3, setpoint_weight: 0.5, integral_limit_nm: 100.0}  # p 27, B 6.756
     J1: {kp_nm_per_rad: 13328.0, ki_nm_per_rad_s: 208810.0, kd_nm_s_per_rad: 283.6, setpoint_weight: 0.5, integral_limit_nm: 100.0}  # p 47, B 2.011
