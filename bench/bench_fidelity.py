@@ -115,12 +115,14 @@ def main(argv=None):
           f"{verdict(rep['encoder_spread'] <= 0.02e-3)} (<= 0.02 mm); encoder to target "
           f"{rep['encoder_to_target'] * 1e3:.4f} mm")
 
-    true_change, motor_change, expected = fidelity.turn_one_motor(model)
-    deviation = np.degrees(np.abs(true_change - expected))
+    true_change, motor_change, expected, static, band = fidelity.turn_one_motor(model)
     print("\ncoupling:")
-    print(f"  J2 motor alone +5 deg: true links moved {np.round(np.degrees(true_change), 3)} deg, C^-1 e2 says "
-          f"{np.round(np.degrees(expected), 3)} deg (largest difference {deviation.max():.3f} deg: the change of "
-          f"the gravity sag); other motors moved <= {np.max(np.abs(np.delete(np.degrees(motor_change), 2))):.4f} deg")
+    print(f"  J2 motor alone +5 deg (other motors moved <= "
+          f"{np.max(np.abs(np.delete(np.degrees(motor_change), 2))):.4f} deg): true links moved "
+          f"{np.round(np.degrees(true_change), 3)} deg; C^-1 e2 says {np.round(np.degrees(expected), 3)} deg, less "
+          f"the change of the gravity sag {np.round(np.degrees(static), 3)} deg; off that by "
+          f"{np.round(np.degrees(np.abs(true_change - static)), 3)} deg, inside the friction band "
+          f"{np.round(np.degrees(band), 3)} deg  {verdict(bool(np.all(np.abs(true_change - static) <= band)))}")
     change = np.degrees(fidelity.move_one_joint(model))
     print(f"  joint move of J2 alone +5 deg: true J2 {change[2]:.3f} deg, true J3..J7 moved <= "
           f"{np.max(np.abs(change[3:])):.4f} deg  {verdict(np.max(np.abs(change[3:])) < 0.05)} (< 0.05 deg)")

@@ -153,11 +153,15 @@ def turn_one_motor(model, joint=2, angle_deg=5.0, seconds=1.5):
     """Turn only the transmission of ``joint`` by ``angle_deg`` (its motor angle over its reduction).
 
     The encoder reference is ``q + C^-1 e_joint angle``. Returns ``(true link change, motor-side change,
-    C^-1 e_joint angle)`` in rad, each (n,), the true change measured against the start's.
+    C^-1 e_joint angle, static prediction, friction band)`` in rad, each (n,), the true change measured
+    against the start's; the static prediction is ``C^-1 e_joint angle`` less the change of the links' sag
+    under gravity, ``(C^T K C)^-1 (g(q_end) - g(q_start))``; the links rest within the friction band
+    ``|(C^T K C)^-1| Fc`` of it (Dahl friction holds each link up to its Coulomb torque ``Fc``).
     """
     core = DriverCore(model)
     try:
         C = core.drive.coupling.matrix()
+        compliance = transmission_statics.joint_compliance(core.drive.params.stiffness, C)
         step = np.zeros(model.n)
         step[joint] = np.radians(angle_deg)
         expected = np.linalg.solve(C, step)
@@ -166,7 +170,10 @@ def turn_one_motor(model, joint=2, angle_deg=5.0, seconds=1.5):
         q0 = core.measurement().position
         quintic(core, q0, q0 + expected, 1.0)
         hold(core, seconds)
-        return core.measurement().true_position - true0, np.array(core.drive.phi) - phi0, expected
+        true1 = core.measurement().true_position
+        sag_change = compliance @ (core.sim.gravity_torque(true1) - core.sim.gravity_torque(true0))
+        band = np.abs(compliance) @ core.drive.params.link_coulomb
+        return true1 - true0, np.array(core.drive.phi) - phi0, expected, expected - sag_change, band
     finally:
         core.close()
 

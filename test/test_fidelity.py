@@ -32,12 +32,13 @@ def test_repeatability_of_twenty_approaches(model):
 
 
 def test_turning_the_j2_motor_alone_moves_j3_to_j7_as_c_says(model):
-    true_change, motor_change, expected = fidelity.turn_one_motor(model, joint=2, angle_deg=5.0)
+    true_change, motor_change, expected, static, band = fidelity.turn_one_motor(model, joint=2, angle_deg=5.0)
     # C^-1 e_2: J3 and J4 turn back by the same angle, J5..J7 stay (their cables cross J2 and J4 both)
     np.testing.assert_allclose(np.degrees(expected), [0, 0, 5, -5, -5, 0, 0, 0], atol=1e-12)
     others = np.delete(np.degrees(motor_change), 2)
     assert np.max(np.abs(others)) <= 0.005  # only the J2 transmission turned (encoder counts aside)
-    # the links follow C^-1 within the change of their static deflection under gravity (0.1 deg here)
+    # the links follow C^-1 less the change of their sag under gravity, within the friction band
+    assert np.all(np.abs(true_change - static) <= band)
     assert np.max(np.abs(np.degrees(true_change - expected))) <= 0.15
 
 
