@@ -8,17 +8,21 @@ velocity 1.0 and 0.5:
 - joint moves (``move_arm_q``) and Cartesian moves (``move_arm_c`` straight
   lines of 100-200 mm with and without rotation; ``move_arm_c7`` with J0
   moving 15 deg);
-- RMS (worst joint) and max joint tracking error, reference minus true
-  simulator state, deg, at the controller ticks during the motion;
-- final position (mm) and orientation (deg) error of the true end-effector
-  pose (FK of the simulator's joint positions) against the goal, 0.5 s of
-  sim time after the motion ended (terminal status), the arm held;
-- Cartesian moves: max distance of the true end effector from the straight
+- RMS (worst joint) and max joint tracking error, reference minus the
+  encoder reading, deg, at the controller ticks during the motion;
+- final position (mm) and orientation (deg) error of the encoder
+  end-effector pose (FK of the driver's encoder reading) against the goal,
+  0.5 s of sim time after the motion ended (terminal status), the arm held;
+- Cartesian moves: max distance of the encoder end effector from the straight
   start-goal segment, mm, over the motion and the 0.5 s hold;
 - achieved duration (start to SUCCEEDED, sim s) against the planned one;
 - repeatability: 10 returns to one pose, alternately from two other poses
-  (joint moves at velocity 1.0): max distance of the final true positions
+  (joint moves at velocity 1.0): max distance of the final encoder positions
   from their mean, mm.
+
+The arm is the driver's default, the cable-driven Dexter: the figures are in
+encoder space, what the driver reports (bench_fidelity.py measures the true
+arm's sag, friction band and ringing).
 
 Targets: final error <= 0.05 mm; repeatability <= +-0.02 mm; straight-line
 deviation <= 0.5 mm at 0.2 m/s (velocity 1.0; the 0.5 rows are judged
@@ -115,16 +119,16 @@ def run_one(job):
         trace = cl.run_move(setup, move, settle_s=SETTLE_S)
         wall = time.perf_counter() - wall
         model = setup.model
-        err = np.degrees(trace.ref_positions - trace.ref_true)
+        err = np.degrees(trace.ref_positions - trace.ref_encoder)
         rms = float(np.sqrt((err ** 2).mean(axis=0)).max()) if err.size else math.nan
         j_max = int(np.unravel_index(np.abs(err).argmax(), err.shape)[1]) if err.size else -1
         emax = float(np.abs(err).max()) if err.size else math.nan
-        T = model.fk(trace.final_q_true)
+        T = model.fk(trace.final_q_encoder)
         pos_mm = 1000.0 * float(np.linalg.norm(T[:3, 3] - move.goal_T[:3, 3]))
         ori_deg = math.degrees(float(np.linalg.norm(rotation_error(move.goal_T[:3, :3], T[:3, :3]))))
         line = math.nan
         if move.cartesian:
-            q_all = np.vstack([trace.q_true, trace.settle_q_true])
+            q_all = np.vstack([trace.q_encoder, trace.settle_q_encoder])
             pts = np.array([model.fk(q)[:3, 3] for q in q_all])
             a = model.fk(move.plan.positions[0])[:3, 3]
             line = 1000.0 * float(segment_distance(pts, a, move.goal_T[:3, 3]).max())
@@ -139,7 +143,7 @@ def run_one(job):
 
 
 def run_repeat(job):
-    """Repeatability series for one combo: returns the final true positions (mm) and orientations."""
+    """Repeatability series for one combo: returns the final encoder positions (mm) and orientations."""
     (label, mode, payload, knows), returns = job
     setup = cl.make_setup(mode, payload=payload, controller_knows_payload=knows)
     model = setup.model
@@ -157,7 +161,7 @@ def run_repeat(job):
                 if not trace.succeeded:
                     failures.append(f"return {i + 1}: {trace.state_name}: {trace.status.message}")
                 if measured:
-                    finals.append(model.fk(trace.final_q_true))
+                    finals.append(model.fk(trace.final_q_encoder))
     finally:
         wall = time.perf_counter() - wall
         sim = setup.core.time - sim0

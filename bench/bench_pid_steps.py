@@ -5,8 +5,8 @@ compensation off: the integrator holds the arm, as in the driver's default)
 runs 100 holding steps, then ``core.hold(target)`` with the joint's target 5
 degrees above its measured position (a bare step: no reference velocity,
 no feed-forward), and steps on for ``--seconds`` (1.5 s) of sim time. The
-trace is the exact simulator angle (``core.sim.state()``), as in
-``test/test_driver_units.py::step_response``.
+trace is the encoder reading the servo closes on (the cable arm's default transmission: the motor
+encoders decoupled), as in ``test/test_driver_units.py::step_response``.
 
 Figures of the normalised response ``y = (q - q0) / 5 deg``:
 
@@ -51,7 +51,7 @@ def step_response(model, joint, payload, seconds, rate):
     try:
         for _ in range(100):
             core.step()
-        q_start = core.sim.state()[0].copy()
+        q_start = core.measurement().position.copy()
         holding = core.measurement().effort[joint]
         target = core.measurement().position.copy()
         target[joint] += np.radians(STEP_DEG)
@@ -64,7 +64,7 @@ def step_response(model, joint, payload, seconds, rate):
         for k in range(count):
             m = core.step()
             tau[k] = m.effort[joint]
-            q[k] = core.sim.state()[0]
+            q[k] = core.measurement().position
         return q, q_start, tau, holding, core.period
     finally:
         core.close()

@@ -83,3 +83,28 @@ def test_static_compensation_inverts_its_own_links_estimate(model):
         np.testing.assert_allclose(comp.links(reference), q, atol=1e-7)  # far below an encoder count (3e-6 rad)
     finally:
         dynamics.close()
+
+
+def test_compensated_tracking_starts_from_the_encoder_reading_without_a_jump(model):
+    from dexter_control.settings import ControllerSettings
+    from dexter_control.tracking import Tracker
+    from dexter_planner.planning import plan_joint_move
+
+    assert ControllerSettings.from_config(model.config).elasticity_compensation is False  # documented default
+    dynamics = DynamicsModel(model)
+    try:
+        tracker = Tracker.from_config(model, dynamics, elasticity_compensation=True)
+        assert tracker.compensation is not None
+        q_encoder = tracker.compensation.encoder_reference(model.home)  # where a compensated hold left the motors
+        goal = model.home + np.radians([0, 5, 0, 0, 0, 0, 0, 0])
+        plan = plan_joint_move(model, q_encoder, goal, 1.0)  # the driver plans from its encoder reading
+        tracker.start(1, False, plan.times, plan.positions, plan.velocities, plan.accelerations)
+        command, _ = tracker.update(0.0, q_encoder, np.zeros(model.n))
+        np.testing.assert_allclose(command.position[0], q_encoder, atol=1e-9)  # no jump at the start
+        # the end: the encoder reference that rests the links on the goal
+        at_goal = tracker.compensation.encoder_reference(goal)
+        end, status = tracker.update(plan.duration, at_goal, np.zeros(model.n))
+        np.testing.assert_allclose(end.position[0], at_goal, atol=1e-9)
+        assert status is None or not status.state.terminal
+    finally:
+        dynamics.close()
