@@ -53,6 +53,6 @@ def test_ground_truth_topics_carry_the_true_links_at_the_state_rate(truth_driver
         np.testing.assert_allclose(encoder - true, sag, atol=2e-4)
         assert np.max(np.abs(sag)) > 5e-4  # the cables visibly give under the arm's weight
     by_pose = {stamp_ns(p): p for p in poses}
-    t = truth[-2]
+    t = [m for m in truth if stamp_ns(m) in by_pose][-1]  # separate topics: the latest pair that has arrived
     pose = by_pose[stamp_ns(t)].pose.position
     np.testing.assert_allclose([pose.x, pose.y, pose.z], MODEL.fk(np.array(t.position))[:3, 3], atol=1e-9)
