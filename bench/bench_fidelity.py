@@ -99,7 +99,8 @@ def main(argv=None):
     off = np.linalg.norm(simulated - predicted) / np.linalg.norm(predicted)
     size = np.linalg.norm(simulated)
     print(f"\nsag, 2 kg payload, arm stretched at q = {fidelity.STRETCHED_DEG} deg:")
-    print(f"  model J (C^T K C)^-1 J^T F {np.round(predicted * 1e3, 3)} mm, |dx| {np.linalg.norm(predicted) * 1e3:.3f} mm")
+    print(f"  model J (C^T K C)^-1 J^T F {np.round(predicted * 1e3, 3)} mm, "
+          f"|dx| {np.linalg.norm(predicted) * 1e3:.3f} mm")
     print(f"  simulated (true tip)       {np.round(simulated * 1e3, 3)} mm, |dx| {size * 1e3:.3f} mm: "
           f"{off * 100:.1f} % off the model  {verdict(off <= 0.05)} (<= 5 %); in 1.5-2.5 mm "
           f"{verdict(1.5e-3 <= size <= 2.5e-3)}")
@@ -133,8 +134,9 @@ def main(argv=None):
     print(f"  {ring['frequency']:.2f} Hz measured, {ring['predicted']:.2f} Hz predicted (lowest mode of the links on "
           f"the cables, motors held: eig(C^T K C, M(q))): {ratio * 100:+.1f} %  {verdict(abs(ratio) <= 0.10)} "
           f"(10 %)")
-    print(f"  decay {ring['decay']:.2f} 1/s (damping ratio {ring['decay'] / (2 * np.pi * ring['frequency']) * 100:.1f} %),"
-          f" peak {ring['amplitude'] * 1e3:.3f} mm; modes {np.round(ring['modes'], 1)} Hz")
+    damping = ring["decay"] / (2 * np.pi * ring["frequency"])
+    print(f"  decay {ring['decay']:.2f} 1/s (damping ratio {damping * 100:.1f} %), peak {ring['amplitude'] * 1e3:.3f} mm;"
+          f" modes {np.round(ring['modes'], 1)} Hz")
     if args.figure:
         write_figure(args.figure, ring)
         print(f"  figure written to {args.figure}")
