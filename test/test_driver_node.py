@@ -81,6 +81,8 @@ def test_step_on_joint_command_is_tracked_to_the_pid_spec(states, client):
 
 
 def test_stale_command_stream_brakes_to_a_controlled_stop_then_holds(states, client):
+    # A state newer than the homing's last hold: a command stamped with an older one is dropped as stale.
+    wait_sim_time(states, 0.05)
     start = np.array(states[-1].position)
     times = np.arange(0.0, 0.04, 0.004)
     ramp = np.tile(start, (times.size, 1))
