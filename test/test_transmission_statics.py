@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from transmission_helpers import H, RigidLinks, without_link_friction
 
-from dexter_driver.hardware import compliance
+from dexter_model import transmission_statics as compliance
 from dexter_driver.hardware.transmission import (
     MAX_STEP_OMEGA, TransmissionConfigError, TransmissionModel, parameters_from_config)
 from dexter_model import RobotModel

@@ -4,6 +4,22 @@ One call of :meth:`DriverCore.step` is one control period: read the
 encoders, evaluate the reference at the current simulated time, run the PID,
 apply the torque and advance the physics by exactly one period. Simulated
 time is kept as an integer step count, so it never drifts.
+
+Two transmissions (:class:`Transmission`), chosen once at construction:
+
+- ``rigid``: the encoders read the link angles, the PID torques act on the
+  links (an ideal arm);
+- ``cable`` (the Dexter): elastic, coupled transmissions between motors and
+  links (:mod:`.transmission`). The encoders read the motor angles, which the
+  driver decouples, ``q_enc = C^-1 theta / k``; the PID closes on those, its
+  joint torques become motor torques ``u = C^-T tau`` and the cables' torques
+  drive PyBullet's links. At rest the cables carry ``u``, so the links feel
+  ``C^T u = tau``: the holding torque and the feed-forward stay joint torques
+  (gravity at the joint), exactly as on the rigid arm.
+
+Either way a :class:`Measurement` holds what the real driver could know (the
+encoder values) and, apart, the true link state of the simulation (ground
+truth, which the real arm cannot measure).
 """
 
 import threading
@@ -11,63 +27,15 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from dexter_model import transmission_statics
+
 from .encoder import Encoders
+from .measurement import Measurement
 from .pid import JointPid, PidGains
 from .reference import Horizon, stop_ramp, validate_horizon
 from .requests import Hold, Stop, Track
 from .sim import ArmSimulation
-
-
-class Measurement:
-    """What the driver reports: encoder values only (never the exact simulator state).
-
-    Made every control period from lists of floats; the numpy arrays are built
-    on first use (most readings are never looked at) and are read-only, since
-    one reading is shared by every thread that asks for it.
-
-    Attributes
-    ----------
-    time : float
-        Simulated time of the reading, s.
-    stamp_ns : int
-        The same time in integer nanoseconds.
-    position, velocity, effort : numpy.ndarray
-        rad, rad/s and applied torque N m, per joint.
-    values : tuple of list
-        The same three as lists of floats.
-    """
-
-    __slots__ = ("time", "stamp_ns", "values", "_arrays")
-
-    def __init__(self, time, stamp_ns, position, velocity, effort):
-        self.time = time
-        self.stamp_ns = stamp_ns
-        self.values = (position, velocity, effort)  # fresh lists from the servo step, never changed after
-        self._arrays = None
-
-    def _array(self, index):
-        arrays = self._arrays
-        if arrays is None:
-            arrays = tuple(np.array(v, dtype=float) for v in self.values)
-            for a in arrays:
-                a.flags.writeable = False
-            self._arrays = arrays
-        return arrays[index]
-
-    @property
-    def position(self):
-        return self._array(0)
-
-    @property
-    def velocity(self):
-        return self._array(1)
-
-    @property
-    def effort(self):
-        return self._array(2)
-
-    def __repr__(self):
-        return f"Measurement(time={self.time}, position={self.values[0]})"
+from .transmission import Transmission, TransmissionModel
 
 
 @dataclass
@@ -102,11 +70,21 @@ class DriverCore:
         Add the simulator's gravity torque to the PID output.
     gui : bool
         Open a PyBullet window.
+    transmission : Transmission or str
+        ``cable`` (the Dexter, default) or ``rigid`` (an ideal arm). The cable arm's servo uses the
+        motor-side gains of ``transmission.pid`` (and ``transmission.payload_gain_scale``), the rigid
+        arm those of ``driver.pid``.
     """
 
     def __init__(self, model, control_rate_hz=1000.0, command_timeout=0.02, payload=False,
-                 gravity_compensation=False, gui=False, brake_after=None):
+                 gravity_compensation=False, gui=False, brake_after=None, transmission=Transmission.CABLE):
+        try:
+            self.transmission = Transmission(transmission)
+        except ValueError:
+            raise ValueError(f"transmission must be one of {[t.value for t in Transmission]}, "
+                             f"got {transmission!r}") from None
         driver = model.config["driver"]
+        cable = self.transmission is Transmission.CABLE
         self.model = model
         self.n = model.n
         self.rate = float(control_rate_hz)
@@ -119,9 +97,14 @@ class DriverCore:
         enc = model.config["encoders"]
         self.encoders = Encoders(enc["resolution_counts_per_turn"], enc["reduction_ratio"], self.period,
                                  float(driver["velocity_filter_cutoff_hz"]))
-        gains = PidGains.from_config(driver["pid"], model.joint_names, model.limits.effort)
+        servo = model.config["transmission"] if cable else driver
+        gains = PidGains.from_config(servo["pid"], model.joint_names, model.limits.effort)
         if payload:
-            gains = gains.scaled(driver["payload_gain_scale"])
+            gains = gains.scaled(servo["payload_gain_scale"])
+        # Branch once: the rigid arm keeps its own step; the cable arm has the model of its transmissions.
+        self.drive = TransmissionModel.from_config(model.config, self.period) if cable else None
+        if cable:
+            self.step = self._step_cable
         self.pid = JointPid(gains, self.period)
         self.lower, self.upper = model.limits.lower, model.limits.upper
         self.stats = LoopStatistics()
@@ -140,18 +123,47 @@ class DriverCore:
         self._ended_motion = 0
         self.braking = False
         self._zeros = [0.0] * self.n
-        self._reset_to(model.home)
+        self.reset(model.home)
 
-    def _reset_to(self, q):
-        self.sim.reset(q)
-        self.encoders.reset(q)
-        q_meas = self.encoders.position
+    def reset(self, q, settled=True):
+        """Place the arm at rest with its encoders reading ``q`` (rad) and hold there (loop thread only).
+
+        ``settled`` (cable arm): the links rest under gravity on the stretched cables; False: the links
+        at ``q`` on unstretched cables, from where they sag once the servo runs (the rigid arm ignores it).
+        """
+        q = np.asarray(q, dtype=float)
+        self._pending = None
+        self._forget_commands()
+        self._last_effort = self._zeros
+        if self.drive is None:
+            self.sim.reset(q)
+            self.encoders.reset(q)
+            q_meas = self.encoders.position
+        else:
+            q_meas = self._reset_cable(q, settled)
         # Preload the integrator with the holding torque so the servo starts bumplessly.
         holding = self._holding_torque(q_meas)
         self.pid.reset(q_meas, integral_torque=holding)
         self._hold = q_meas.tolist()
         self._horizon = None
-        self._measurement = Measurement(0.0, 0, q_meas.tolist(), [0.0] * self.n, np.asarray(holding, dtype=float).tolist())
+        self._measurement = Measurement(0.0, 0, q_meas.tolist(), [0.0] * self.n,
+                                        np.asarray(holding, dtype=float).tolist(), self.sim.link_state())
+
+    def _reset_cable(self, q, settled):
+        """Encoders reading ``q`` (rad), links at rest on the cables (see :meth:`reset`); returns q_meas."""
+        drive = self.drive
+        if settled:
+            C = drive.coupling.matrix()
+            rest = transmission_statics.equilibrium(q, self.sim.gravity_torque, drive.params.stiffness, C)
+            if not rest.success:
+                raise RuntimeError(f"no rest position of the links under gravity at {q.tolist()} rad: {rest.reason}")
+            links, load = rest.q, self.sim.gravity_torque(rest.q).tolist()
+        else:
+            links, load = q, None
+        self.sim.reset(links)
+        drive.reset(links.tolist(), link_load=load)
+        self.encoders.reset(drive.phi)
+        return np.array(drive.coupling.solve(self.encoders.position.tolist()))
 
     # --- time -------------------------------------------------------------
 
@@ -323,10 +335,41 @@ class DriverCore:
         """Run one control period; returns the measurement taken at its start.
 
         The values travel as lists of floats from the encoders to the torques:
-        on eight joints that is several times cheaper than numpy.
+        on eight joints that is several times cheaper than numpy. This is the
+        rigid arm's step; the cable arm's instance runs :meth:`_step_cable`.
         """
         t = self.time
-        q_meas, qd_meas = self.encoders.read(self.sim.positions())
+        q_true, qd_true = self.sim.link_state()
+        q_meas, qd_meas = self.encoders.read(q_true)
+        reference, reference_velocity, feedforward = self._reference(t, q_meas)
+        torque = self.pid.update(reference, reference_velocity, q_meas, qd_meas, feedforward)
+        self.sim.step(torque)
+        measurement = Measurement(t, self.stamp_ns(), q_meas, qd_meas, torque, (q_true, qd_true))
+        with self._lock:
+            self._measurement = measurement
+        self._steps += 1
+        return measurement
+
+    def _step_cable(self):
+        """One control period of the cable arm (see the module): motor encoders, PID, transmissions, links."""
+        t = self.time
+        drive = self.drive
+        coupling = drive.coupling
+        q_true, qd_true = self.sim.link_state()
+        phi, phid = self.encoders.read(drive.phi)
+        q_meas, qd_meas = coupling.solve(phi), coupling.solve(phid)
+        reference, reference_velocity, feedforward = self._reference(t, q_meas)
+        torque = self.pid.update(reference, reference_velocity, q_meas, qd_meas, feedforward)
+        self.sim.step(drive.step(torque, q_true, qd_true))
+        measurement = Measurement(t, self.stamp_ns(), q_meas, qd_meas, torque, (q_true, qd_true))
+        with self._lock:
+            self._measurement = measurement
+        self._steps += 1
+        return measurement
+
+    def _reference(self, t, q_meas):
+        """Reference position, velocity and feed-forward (lists; rad, rad/s, N m) at ``t``, after the
+        pending request, the end of a stop ramp, a brake for lost commands and the watchdog."""
         if self._pending is not None:  # unlocked peek: a new command is at worst seen one step later
             self._take_pending(q_meas)
         if self._ended_motion and self._ended_motion == self._command_motion and not self.braking:
@@ -348,13 +391,7 @@ class DriverCore:
             self._last_effort = feedforward
         if self.gravity_compensation:
             feedforward = [f + g for f, g in zip(feedforward, self.sim.gravity_torque(q_meas).tolist())]
-        torque = self.pid.update(reference, reference_velocity, q_meas, qd_meas, feedforward)
-        self.sim.step(torque)
-        measurement = Measurement(t, self.stamp_ns(), q_meas, qd_meas, torque)
-        with self._lock:
-            self._measurement = measurement
-        self._steps += 1
-        return measurement
+        return reference, reference_velocity, feedforward
 
     def _trip(self):
         """The motion's command stream stopped: count it; the controlled stop runs on, then the arm holds."""
