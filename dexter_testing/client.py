@@ -17,9 +17,12 @@ class RosClient:
         Node name.
     context : rclpy.context.Context, optional
         Context (default: the global one, initialised by the caller).
+    service_qos : rclpy.qos.QoSProfile, optional
+        QoS of every service client it creates (default: rclpy's services default, keep-last 10);
+        ``dexter_common.topics.SERVICE_QOS`` for the keep-all history the driver's services use.
     """
 
-    def __init__(self, name="dexter_test_client", context=None):
+    def __init__(self, name="dexter_test_client", context=None, service_qos=None):
         import rclpy
         from rclpy.executors import SingleThreadedExecutor
 
@@ -29,6 +32,7 @@ class RosClient:
         self._stop = threading.Event()
         self._clients = {}
         self._publishers = {}
+        self._service_qos = service_qos
         self._thread = threading.Thread(target=self._spin, name=f"{name}-executor", daemon=True)
         self._thread.start()
 
@@ -47,7 +51,8 @@ class RosClient:
         key = (srv_type, name)
         client = self._clients.get(key)
         if client is None:
-            client = self._clients[key] = self.node.create_client(srv_type, name)
+            qos = {} if self._service_qos is None else {"qos_profile": self._service_qos}
+            client = self._clients[key] = self.node.create_client(srv_type, name, **qos)
         if not client.wait_for_service(timeout_sec=timeout):
             raise TimeoutError(f"service {name} not available after {timeout} s")
         return client

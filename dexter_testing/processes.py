@@ -33,6 +33,36 @@ def _stop_at_exit():
 atexit.register(_stop_at_exit)
 
 
+def rss_bytes(pid):
+    """Resident set size (``VmRSS`` of ``/proc/<pid>/status``) of process ``pid``, bytes; NaN if it is gone."""
+    try:
+        for line in Path(f"/proc/{pid}/status").read_text().splitlines():
+            if line.startswith("VmRSS:"):
+                return 1024.0 * int(line.split()[1])  # the kernel reports kB
+    except (OSError, ValueError, IndexError):
+        pass
+    return float("nan")
+
+
+def child_pids(pid):
+    """Pids of the direct children of process ``pid`` (every thread's), empty once it is gone."""
+    children = []
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        try:
+            children += [int(c) for c in (task / "children").read_text().split()]
+        except OSError:
+            pass
+    return children
+
+
+def command_line(pid):
+    """Arguments of process ``pid`` (empty once it is gone)."""
+    try:
+        return Path(f"/proc/{pid}/cmdline").read_bytes().decode(errors="replace").split("\0")
+    except OSError:
+        return []
+
+
 class ChildProcess:
     """Any command, started in its own session (so that its group, and only it, can be killed).
 
@@ -110,6 +140,10 @@ class ChildProcess:
         except OSError:
             return float("nan")
         return (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK")
+
+    def rss_bytes(self):
+        """Resident set size of the process now, bytes; NaN once it is gone."""
+        return rss_bytes(self.pid)
 
     def _kill_group(self):
         try:

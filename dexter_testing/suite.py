@@ -5,7 +5,7 @@ import time
 import numpy as np
 
 from .client import stamp_s, wait_until
-from .processes import NodeProcess
+from .processes import NodeProcess, child_pids, command_line, rss_bytes
 
 NAMESPACE = "/dexter"
 
@@ -54,6 +54,18 @@ class Suite:
                        what=f"the {name}'s subscription to {topic}")
             if self.dead():
                 raise RuntimeError(f"node(s) exited during start-up: {self.dead()}\n{self.output()}")
+
+    def process_ids(self):
+        """``{name: pid}`` of every node process, and of the driver's read server as ``read_server``."""
+        pids = {name: node.pid for name, node in self.nodes.items()}
+        for pid in child_pids(self.nodes["driver"].pid):
+            if "dexter_driver.read_server" in command_line(pid):
+                pids["read_server"] = pid
+        return pids
+
+    def rss(self):
+        """``{name: resident set size in bytes}`` of every process of :meth:`process_ids` (NaN: gone)."""
+        return {name: rss_bytes(pid) for name, pid in self.process_ids().items()}
 
     def stop(self):
         """Stop every node; returns ``{name: exit code}``."""

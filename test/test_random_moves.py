@@ -1,0 +1,67 @@
+"""The random moves of the soak and load runs (no ROS): within reach of the current joint vector, well-conditioned."""
+
+import numpy as np
+
+from dexter_model import RobotModel
+from dexter_testing.move_loop import joint_goal_tolerance_deg
+from dexter_testing.random_moves import MoveKind, RandomMoves
+from dexter_testing.read_load import LoadCounts
+
+MODEL = RobotModel.from_yaml("dexter")
+HOME_DEG = MODEL.to_user(MODEL.home)
+
+
+def test_targets_stay_near_the_current_joint_vector_and_off_the_limits():
+    generator = RandomMoves(MODEL, seed=11, span_deg=30.0, box_deg=60.0, margin_deg=10.0)
+    q = HOME_DEG.copy()
+    lower = np.maximum(HOME_DEG - 60.0, MODEL.to_user(MODEL.limits.lower) + 10.0)
+    upper = np.minimum(HOME_DEG + 60.0, MODEL.to_user(MODEL.limits.upper) - 10.0)
+    for _ in range(300):
+        move = generator.next(q)
+        assert np.all(np.abs(move.q_deg - q) <= 30.0 + 1e-9)
+        assert np.all(move.q_deg >= lower - 1e-9) and np.all(move.q_deg <= upper + 1e-9)
+        assert 0.3 <= move.velocity <= 1.0
+        q = move.q_deg  # a random walk, as the soak makes it
+
+
+def test_cartesian_targets_are_the_fk_of_a_well_conditioned_joint_vector():
+    generator = RandomMoves(MODEL, seed=12, kinds=(MoveKind.CARTESIAN, MoveKind.CARTESIAN_J0))
+    home_manipulability = MODEL.manipulability(MODEL.home)
+    for _ in range(100):
+        move = generator.next(HOME_DEG)
+        q = MODEL.from_user(move.q_deg)
+        np.testing.assert_allclose(move.p, MODEL.pose(q), atol=1e-9)
+        assert move.elbow_deg == np.degrees(MODEL.elbow_angle(q))
+        assert move.j0_deg == move.q_deg[0]
+        assert MODEL.elbow(q)[2] >= 0.020
+        assert MODEL.manipulability(q) >= 0.3 * home_manipulability
+
+
+def test_kinds_stops_and_seed():
+    moves = [RandomMoves(MODEL, seed=5, stop_probability=0.1).next(HOME_DEG) for _ in range(1)]
+    again = [RandomMoves(MODEL, seed=5, stop_probability=0.1).next(HOME_DEG) for _ in range(1)]
+    np.testing.assert_array_equal(moves[0].q_deg, again[0].q_deg)  # repeatable from its seed
+    generator = RandomMoves(MODEL, seed=6, stop_probability=0.1)
+    draws = [generator.next(HOME_DEG) for _ in range(1000)]
+    assert {m.kind for m in draws} == set(MoveKind)
+    stops = [m.stop_at for m in draws if m.stop_at is not None]
+    assert 60 <= len(stops) <= 140  # about 10 %
+    assert all(0.1 <= s <= 0.8 for s in stops)
+    assert all(m.stop_at is None for m in (RandomMoves(MODEL, seed=6, stop_probability=0.0).next(HOME_DEG)
+                                           for _ in range(200)))
+
+
+def test_joint_goal_tolerance_comes_from_the_controller_constraints():
+    tolerance = joint_goal_tolerance_deg(MODEL)
+    constraints = MODEL.config["controller"]["constraints"]
+    assert tolerance.tolist() == [constraints[name]["goal_deg"] for name in MODEL.joint_names]
+
+
+def test_load_counts_add_up_and_lost_is_timeouts_not_answered_late():
+    total = LoadCounts()
+    total.add(dict(requests=10, answered=8, timeouts=2, late=1, failures=1, messages=["a"],
+                   round_trips_ms=[1.0, 2.0], elapsed_s=3.0))
+    total.add(dict(requests=5, answered=5, timeouts=0, late=0, failures=0, messages=[],
+                   round_trips_ms=[3.0], elapsed_s=4.0))
+    assert (total.workers, total.requests, total.answered, total.timeouts, total.lost, total.failures) == (2, 15, 13, 2, 1, 1)
+    assert total.percentile(50) == 2.0 and total.elapsed_s == 4.0 and total.messages == ["a"]
