@@ -5,8 +5,10 @@
   the driver's read-server process from shared memory (``read_server:=process``, the default);
   ``--read-server node`` measures the services of the driver node itself instead;
 - bare: a separate ``python -c`` process with a plain rclpy node serving
-  ``dexter_interfaces/srv/ReadArmQ`` on ``/bench/read_arm_q`` (SingleThreadedExecutor),
-  answering the same response (8 joint angles, success, a message of the same length).
+  ``dexter_interfaces/srv/ReadArmQ`` on ``/bench/read_arm_q`` (SingleThreadedExecutor, rclpy's
+  default service QoS; ``--keep-all`` after the code: ``SERVICE_QOS``), answering the same response
+  (8 joint angles, success, a message of the same length); ``/bench/read_arm_c`` likewise, for
+  ``bench_read_load.py``.
 
 The client spins its executor in a background thread and waits on each
 future with a threading.Event (add_done_callback); never
@@ -42,12 +44,18 @@ TARGET_RATIO = 1.3
 TARGET_P99_MS = 2.0
 
 BARE_SERVER = r"""
+import sys
 import rclpy
 from rclpy.executors import ExternalShutdownException, SingleThreadedExecutor
-from dexter_interfaces.srv import ReadArmQ
+from rclpy.qos import qos_profile_services_default
+from dexter_interfaces.srv import ReadArmC, ReadArmQ
 
 Q = [0.0, 0.0, 60.0, 0.0, 60.0, 0.0, 45.0, 0.0]
+P = [346.0, -520.0, 280.0, 12.0, 95.0, -30.0]
 MESSAGE = "encoder reading at t = 123.456 s"
+QOS = qos_profile_services_default
+if "--keep-all" in sys.argv:
+    from dexter_common.topics import SERVICE_QOS as QOS
 
 def read_arm_q(request, response):
     response.q = list(Q)
@@ -55,9 +63,17 @@ def read_arm_q(request, response):
     response.message = MESSAGE
     return response
 
+def read_arm_c(request, response):
+    response.p = list(P)
+    response.elbow = 30.0
+    response.success = True
+    response.message = MESSAGE
+    return response
+
 rclpy.init()
 node = rclpy.create_node("bare_read_server", namespace="bench")
-node.create_service(ReadArmQ, "read_arm_q", read_arm_q)
+node.create_service(ReadArmQ, "read_arm_q", read_arm_q, qos_profile=QOS)
+node.create_service(ReadArmC, "read_arm_c", read_arm_c, qos_profile=QOS)
 executor = SingleThreadedExecutor()
 executor.add_node(node)
 try:
