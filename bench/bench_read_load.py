@@ -166,7 +166,7 @@ def main(argv=None):
         for message in c.messages:
             print(f"  {name}: success: false: {message}")
         for r in summarize(moves)["failures"]:
-            print(f"  {name}: move failed: {r.move.describe()}\n    -> {r.message}")
+            print(f"  {name}: move failed: {r.report()}")
 
     counts, moves, _ = results[phases[0][0]]
     s = summarize(moves)

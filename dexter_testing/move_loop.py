@@ -48,6 +48,14 @@ class MoveResult:
     orientation_error_deg: float = float("nan")
     elbow_error_deg: float = float("nan")
     wall_s: float = float("nan")
+    start_deg: object = None
+
+    def report(self):
+        """The move, where it started and how it ended (for a failure: enough to replay it)."""
+        start = "" if self.start_deg is None else f"\n    from q {np.round(self.start_deg, 3).tolist()} deg"
+        source = ("" if self.move.kind == MoveKind.JOINT
+                  else f"\n    target = FK of q {np.round(self.move.q_deg, 3).tolist()} deg")
+        return f"{self.move.describe()}{start}{source}\n    -> {self.outcome.value}: {self.message}"
 
 
 def joint_goal_tolerance_deg(model):
@@ -217,7 +225,7 @@ def run_moves(loop, generator, count, on_result=None, stop_when=None):
     q = loop.read_q()
     started = time.monotonic()
     while len(results) < count and not (stop_when is not None and stop_when()):
-        result = loop.run(generator.next(q))
+        result = dataclasses.replace(loop.run(generator.next(q)), start_deg=q)
         results.append(result)
         if on_result is not None:
             on_result(len(results), result, time.monotonic() - started)

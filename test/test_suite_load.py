@@ -66,7 +66,7 @@ def test_every_read_is_answered_while_moves_run(keep_all, suite):
     assert counts.answered == counts.requests
     s = summarize(moves.results)
     assert s["moves"] >= 1
-    assert not s["failures"], [f"{r.move.describe()}: {r.message}" for r in s["failures"]]
+    assert not s["failures"], "\n".join(r.report() for r in s["failures"])
 
 
 def _answered(client, srv_type, name, request, attempts=6):
