@@ -158,10 +158,10 @@ def main(argv=None):
         delta, rtf_median, rtf_min = diagnostics_figures(seen)
         rows.append([name, s["moves"], len(s["failures"]), f"{s['joint_error_deg']:.4f}",
                      f"{s['position_error_mm']:.4f}", delta["overruns"], delta["skipped_periods"],
-                     delta["watchdog_trips"], f"{rtf_median:.2f}", f"{rtf_min:.2f}"])
+                     delta["watchdog_trips"], delta["read_server_restarts"], f"{rtf_median:.2f}", f"{rtf_min:.2f}"])
     print()
     print(table(["phase", "moves", "move failures", "max joint err deg", "max pos err mm", "overruns", "skipped",
-                 "watchdog", "RTF median", "RTF min"], rows))
+                 "watchdog", "read server restarts", "RTF median", "RTF min"], rows))
     for name, (c, moves, seen) in results.items():
         for message in c.messages:
             print(f"  {name}: success: false: {message}")
