@@ -145,7 +145,8 @@ def main(argv=None):
     worst = max(growth.values())
     print("\nComparison against the targets:")
     print(f"  moves done: {s['moves']} of {args.warm_up + moves}  {'PASS' if s['moves'] == args.warm_up + moves else 'FAIL'}")
-    print(f"  unexpected failures: {len(failures)}  (target 0)  {'PASS' if not failures else 'FAIL'}")
+    print(f"  unexpected failures: {len(failures)} ({len(s['beyond_wall_budget'])} of them planner and controller "
+          f"missing the driver's wall-clock response budget)  (target 0)  {'PASS' if not failures else 'FAIL'}")
     print(f"  joint_states limit violations: {n_violations}  (target 0)  {'PASS' if not n_violations else 'FAIL'}")
     print(f"  largest RSS growth: {worst:+.2f} MB{scale}  (target <= {TARGET_RSS_GROWTH_MB} MB)  "
           f"{'PASS' if worst <= TARGET_RSS_GROWTH_MB else 'FAIL'}")

@@ -25,6 +25,9 @@ NAMESPACE = "/dexter"
 CARTESIAN_POSITION_MM = 0.05
 #: Wall seconds for one move to answer (a budget on a loaded machine, not a correctness timing).
 CALL_TIMEOUT_S = 300.0
+#: How the driver's answer starts when planner and controller did not accept within its wall-clock
+#: ``response_timeout`` (at most 2 s): a budget a loaded machine can miss, which tests must not judge.
+WALL_BUDGET_REFUSAL = "no answer from the planner and controller within"
 
 
 class Outcome(enum.Enum):
@@ -49,6 +52,11 @@ class MoveResult:
     elbow_error_deg: float = float("nan")
     wall_s: float = float("nan")
     start_deg: object = None
+
+    @property
+    def wall_budget(self):
+        """True for a move refused because planner and controller missed the driver's wall-clock budget."""
+        return self.outcome == Outcome.FAILED and self.message.startswith(WALL_BUDGET_REFUSAL)
 
     def report(self):
         """The move, where it started and how it ended (for a failure: enough to replay it)."""
@@ -208,13 +216,15 @@ class MoveLoop:
 
 
 def summarize(results):
-    """Counts by outcome and the largest final errors (dict)."""
+    """Counts by outcome, the failures (and those of them refused for the wall-clock budget), the largest final errors."""
     def largest(field):
         values = [getattr(r, field) for r in results if np.isfinite(getattr(r, field))]
         return max(values) if values else float("nan")
 
     counts = {outcome: sum(r.outcome == outcome for r in results) for outcome in Outcome}
-    return {"moves": len(results), "counts": counts, "failures": [r for r in results if r.outcome == Outcome.FAILED],
+    failures = [r for r in results if r.outcome == Outcome.FAILED]
+    return {"moves": len(results), "counts": counts, "failures": failures,
+            "beyond_wall_budget": [r for r in failures if r.wall_budget],
             "joint_error_deg": largest("joint_error_deg"), "position_error_mm": largest("position_error_mm"),
             "orientation_error_deg": largest("orientation_error_deg"), "elbow_error_deg": largest("elbow_error_deg")}
 

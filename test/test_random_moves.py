@@ -3,7 +3,7 @@
 import numpy as np
 
 from dexter_model import RobotModel
-from dexter_testing.move_loop import joint_goal_tolerance_deg
+from dexter_testing.move_loop import MoveResult, Outcome, joint_goal_tolerance_deg, summarize
 from dexter_testing.random_moves import MoveKind, RandomMoves
 from dexter_testing.read_load import LoadCounts
 
@@ -65,3 +65,14 @@ def test_load_counts_add_up_and_lost_is_timeouts_not_answered_late():
                    round_trips_ms=[3.0], elapsed_s=4.0))
     assert (total.workers, total.requests, total.answered, total.timeouts, total.lost, total.failures) == (2, 15, 13, 2, 1, 1)
     assert total.percentile(50) == 2.0 and total.elapsed_s == 4.0 and total.messages == ["a"]
+
+
+def test_only_a_refusal_for_the_wall_clock_budget_counts_as_one():
+    move = RandomMoves(MODEL, seed=1).next(HOME_DEG)
+    budget = MoveResult(move, Outcome.FAILED, "no answer from the planner and controller within 2.0 s (...)")
+    refused = MoveResult(move, Outcome.FAILED, "planner refused the motion: IK fails")
+    done = MoveResult(move, Outcome.DONE, "goal reached", joint_error_deg=0.001)
+    assert budget.wall_budget and not refused.wall_budget and not done.wall_budget
+    s = summarize([budget, refused, done])
+    assert s["failures"] == [budget, refused] and s["beyond_wall_budget"] == [budget]
+    assert s["counts"][Outcome.DONE] == 1 and s["joint_error_deg"] == 0.001
