@@ -73,6 +73,8 @@ class ReadServer:
             self._fills[service] = fill
         self._wait_set = EntityWaitSet(node.context, services=list(self._fills))
         self.answered = 0
+        #: Answers the middleware refused to send (the requester may have gone).
+        self.failed_sends = 0
 
     def answer(self, service, fill):
         """Take and answer every pending request of ``service``."""
@@ -88,7 +90,14 @@ class ReadServer:
                 fill_unavailable(response, "servo loop stopped: the driver is shutting down or failed (see its log)")
             else:
                 fill(self.model, reading[0], reading[1], response)
-            service.send_response(response, taken[1])
+            try:
+                service.send_response(response, taken[1])
+            except Exception as error:  # noqa: BLE001 - rclpy's RCLError: a client gone, a full writer
+                # One lost answer must not take the server (and every request in flight) down.
+                self.failed_sends += 1
+                print(f"read server: answer not sent ({error}); {self.failed_sends} so far", file=sys.stderr,
+                      flush=True)
+                continue
             self.answered += 1
 
     def spin(self):

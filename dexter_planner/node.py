@@ -2,6 +2,7 @@
 
 import sys
 import time
+from collections import OrderedDict
 
 import numpy as np
 from builtin_interfaces.msg import Duration
@@ -20,6 +21,19 @@ from .ik import IKSolver
 from .planning import Plan, plan_cartesian_move, plan_joint_move
 from .settings import PlannerSettings
 
+#: Answers kept for re-sent requests.
+ANSWERS_KEPT = 8
+
+
+def _request_key(request):
+    """Everything a request asks for: a re-send has the same key."""
+    pose = request.goal_pose
+    return (request.stamp.sec, request.stamp.nanosec, request.type, tuple(request.start_position),
+            tuple(request.goal_position), pose.position.x, pose.position.y, pose.position.z, pose.orientation.x,
+            pose.orientation.y, pose.orientation.z, pose.orientation.w, request.goal_elbow, request.goal_j0,
+            request.velocity, request.profile)
+
+
 def _duration(seconds):
     sec, nanosec = divmod(int(round(seconds * 1e9)), 1_000_000_000)
     return Duration(sec=sec, nanosec=nanosec)
@@ -33,6 +47,7 @@ class PlannerNode(Node):
         self.model = RobotModel.from_yaml(declare_config(self))
         self.settings = declare_all(self, PlannerSettings, self.model.config)
         self.ik = IKSolver(self.model)
+        self._answered = OrderedDict()
         self.trajectory_pub = self.create_publisher(PlannedTrajectory, topics.PLANNED_TRAJECTORY, topics.RELIABLE)
         self.status_pub = self.create_publisher(MotionStatus, topics.MOTION_STATUS, topics.RELIABLE)
         self.create_subscription(MotionRequest, topics.MOTION_REQUEST, self._on_request, topics.RELIABLE)
@@ -64,12 +79,21 @@ class PlannerNode(Node):
         return Plan(False, f"unknown request type {request.type}", error_code=ErrorCode.INVALID_GOAL)
 
     def _on_request(self, request):
-        # A repeated motion id is the driver re-sending an unanswered request: plan it again.
         if request.type == MotionRequest.TYPE_STOP:
+            return
+        # A repeated request (same motion id, same content) is the driver re-sending one not yet
+        # answered: the answer is published again, not planned again (a slow plan would otherwise pile
+        # re-sends up behind it).
+        key = _request_key(request)
+        answered = self._answered.get(request.motion_id)
+        if answered is not None and answered[0] == key:
+            for msg in answered[1]:
+                (self.status_pub if isinstance(msg, MotionStatus) else self.trajectory_pub).publish(msg)
             return
         started = time.perf_counter()
         plan = self.plan(request)
         elapsed_ms = 1000.0 * (time.perf_counter() - started)
+        sent = []
         msg = PlannedTrajectory(motion_id=request.motion_id, type=request.type, success=plan.success)
         msg.stamp = request.stamp
         if plan.success:
@@ -89,7 +113,12 @@ class PlannerNode(Node):
                                   error_code=plan.error_code, message=f"planner refused the motion: {plan.reason}")
             status.stamp = request.stamp
             self.status_pub.publish(status)
+            sent.append(status)
         self.trajectory_pub.publish(msg)
+        sent.append(msg)
+        self._answered[request.motion_id] = (key, sent)
+        while len(self._answered) > ANSWERS_KEPT:
+            self._answered.popitem(last=False)
 
 
 def main(args=None):
