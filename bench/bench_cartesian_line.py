@@ -26,7 +26,19 @@ the path, dense; and at the final sample).
 Timing: planning time per move and per IK sample (wall clock, medians; the
 machine runs other work too).
 
-Run: ``.venv/bin/python bench/bench_cartesian_line.py [--quick] [--count N] [--seed S]``.
+Joint-spread experiment (false refusals): a random start as above (85 % of
+each range, |v_e| >= 20 mm, not within 25 mm of the reach) and, as the goal,
+the pose and elbow angle of the joint vector start + uniform(-spread,
++spread) on every joint (clipped to 85 % of each range: a goal the arm can
+take); ``move_arm_c`` at velocity 1.0, ``--spread-cases`` = 60 cases for
+each spread of 30 and 60 deg, seed ``--spread-seed`` = 7. Targets: >= 59/60
+planned at 30 deg, >= 57/60 at 60 deg, every refusal naming its cause
+(``joint limit reached`` / ``singular crossing`` / ``workspace exit at s =
+...``). Printed: planned counts, each refusal's reason, the lines that
+needed the bisection refinement (samples inserted, peak joint speed and
+acceleration against the limits), planning time per line.
+
+Run: ``.venv/bin/python bench/bench_cartesian_line.py [--quick] [--count N] [--seed S] [--spread-only]``.
 """
 
 import argparse
@@ -133,6 +145,62 @@ def evaluate(model, settings, plan, q_start, T_goal, velocity, dense):
     return at_samples, between, final_mm, final_deg
 
 
+SPREAD_TARGETS = {30.0: 59, 60.0: 57}
+
+
+def spread_cases(model, ik, spread_deg, count, seed):
+    """``count`` (q_start, q_goal) pairs of the joint-spread experiment (see the module docstring)."""
+    rng = np.random.default_rng(seed)
+    lo, hi = model.limits.lower, model.limits.upper
+    mid, half = 0.5 * (lo + hi), 0.5 * (hi - lo)
+    cases = []
+    while len(cases) < count:
+        q = rng.uniform(mid - 0.85 * half, mid + 0.85 * half)
+        if model.elbow(q)[2] < MIN_OFFSET_M or ik.wrist_distance(model.fk(q)) > ik.max_reach - 0.025:
+            continue
+        goal = np.clip(q + np.radians(rng.uniform(-spread_deg, spread_deg, model.n)), mid - 0.85 * half,
+                       mid + 0.85 * half)
+        cases.append((q, goal))
+    return cases
+
+
+def spread_experiment(model, ik, settings, count, seed):
+    """Plan the joint-spread lines and print counts, refusals and timing; True when the targets hold."""
+    ok_all = True
+    print(f"== joint-spread lines: random start, goal = pose of start + U(+-spread) per joint, {count} cases per "
+          f"spread, seed {seed}, move_arm_c at velocity 1.0 ==")
+    for spread, target in SPREAD_TARGETS.items():
+        planned, refused, refined, times = 0, [], [], []
+        for i, (q, goal) in enumerate(spread_cases(model, ik, spread, count, seed)):
+            started = time.perf_counter()
+            plan = plan_cartesian_move(model, ik, q, model.fk(goal), model.elbow_angle(goal), 1.0, settings=settings)
+            times.append(time.perf_counter() - started)
+            if not plan.success:
+                refused.append((i, plan))
+                continue
+            planned += 1
+            if "inserted" in plan.summary:
+                v = float((np.abs(plan.velocities).max(axis=0) / model.limits.velocity).max())
+                a = float((np.abs(plan.accelerations).max(axis=0) / model.limits.acceleration).max())
+                refined.append((i, plan, v, a))
+        verdict = "PASS" if planned >= target else "FAIL"
+        ok_all &= planned >= target
+        print(f"+-{spread:.0f} deg: planned {planned}/{count} (target >= {target}) {verdict}; planning time per line "
+              f"median {1000 * statistics.median(times):.0f} ms, p90 {1000 * pct(times, 90):.0f} ms, "
+              f"max {1000 * max(times):.0f} ms")
+        causes = Counter(p.path_fault.value if p.path_fault else (p.ik_failure.name if p.ik_failure else "other")
+                         for _, p in refused)
+        if causes:
+            print("  refusals by cause: " + "; ".join(f"{v} {k}" for k, v in causes.most_common()))
+        for i, plan in refused:
+            print(f"  case {i}: {plan.reason}")
+        for i, plan, v, a in refined:
+            print(f"  case {i} planned with refinement: {plan.summary}; peak joint speed {v:.3f}, "
+                  f"acceleration {a:.3f} of the limits")
+    print()
+    return ok_all
+
+
 def fmt(v, d):
     return "-" if v is None or (isinstance(v, float) and math.isnan(v)) else f"{v:.{d}f}"
 
@@ -149,6 +217,9 @@ def main(argv=None):
     parser.add_argument("--dense", type=int, default=20, help="evaluation points per 10 ms interval")
     parser.add_argument("--velocity", type=float, default=1.0)
     parser.add_argument("--rows", type=int, default=None, help="per-line rows printed (default all)")
+    parser.add_argument("--spread-cases", type=int, default=60, help="cases per spread (0: skip the experiment)")
+    parser.add_argument("--spread-seed", type=int, default=7)
+    parser.add_argument("--spread-only", action="store_true", help="only the joint-spread experiment")
     args = parser.parse_args(argv)
     count = args.count or (20 if args.quick else 100)
     wall0 = time.perf_counter()
@@ -158,6 +229,10 @@ def main(argv=None):
     ik = IKSolver(model)
     ik_build = time.perf_counter() - started
     settings = PlannerSettings.from_config(model.config)
+    if args.spread_cases:
+        spread_experiment(model, ik, settings, args.spread_cases, args.spread_seed)
+    if args.spread_only:
+        return 0
     lines, skipped = make_lines(model, ik, count, args.seed)
 
     results, refusals = [], []

@@ -248,6 +248,27 @@ class CartesianLine:
         w = np.outer(sd, self._w_dir)
         return CartesianSample(p=p, R=R, v=v, w=w, s=s, sd=sd, sdd=sdd)
 
+    def pose_at(self, s):
+        """End-effector pose at path parameter ``s``.
+
+        Parameters
+        ----------
+        s : float
+            Path parameter in [0, 1] (0: start, 1: goal).
+
+        Returns
+        -------
+        ndarray, shape (4, 4)
+            Homogeneous transform [m].
+        """
+        s = float(s)
+        if not (math.isfinite(s) and 0.0 <= s <= 1.0):
+            raise ValueError(f"path parameter must be in [0, 1], got {s}")
+        T = np.eye(4)
+        T[:3, 3] = self.p0 + s * self.delta
+        T[:3, :3] = self.R0 @ axis_angle_matrix(self.axis, s * self.angle)
+        return T
+
     def sample(self, t):
         """Path state at one time.
 

@@ -16,8 +16,10 @@ from dexter_model.pose import rotation_error, wrap_angle
 
 from .cartesian import CartesianLine
 from .ik import IKFailure
+from .path import PathFault, follow_path
 from .settings import PROFILES, PlannerSettings
-from .timing import QUINTIC_PEAK_VELOCITY, scaled_limits, time_scale_factor
+from .timing import (QUINTIC_PEAK_VELOCITY, path_parameter_at, path_time_law, quintic_law, scaled_limits,
+                     time_scale_factor)
 from .trajectory import Quintic, Trapezoidal
 
 
@@ -44,6 +46,9 @@ class Plan:
     ik_failure : dexter_planner.ik.IKFailure or None
         Why the inverse kinematics failed when that is why planning failed
         (the goal pose, or a sample along a Cartesian path); else None.
+    path_fault : dexter_planner.path.PathFault or None
+        Why a Cartesian path has no continuous IK solution (joint limit, singular crossing, workspace
+        exit) when that is why planning failed; else None.
     """
 
     success: bool
@@ -56,6 +61,7 @@ class Plan:
     time_scale: float = 1.0
     error_code: ErrorCode = ErrorCode.SUCCESSFUL
     ik_failure: IKFailure | None = None
+    path_fault: PathFault | None = None
 
     @property
     def duration(self):
@@ -90,6 +96,69 @@ def _check_limits(model, positions, velocities, accelerations, vmax, amax):
             return (f"J{j} {name} {math.degrees(peak[j]):.2f} {unit} above its limit "
                     f"{math.degrees(limit[j]):.2f} {unit}")
     return ""
+
+
+def _nominal_rate(line, s):
+    """Path rate (1/s) of the line's quintic law where it passes the path parameters ``s`` (0 at the ends)."""
+    lo, hi = np.zeros_like(s), np.ones_like(s)
+    for _ in range(60):  # bisection of the monotonic law: 2^-60 in normalised time
+        mid = 0.5 * (lo + hi)
+        below = quintic_law(mid)[0] < s
+        lo, hi = np.where(below, mid, lo), np.where(below, hi, mid)
+    rate = quintic_law(0.5 * (lo + hi))[1] / line.duration
+    rate[0] = rate[-1] = 0.0
+    return rate
+
+
+def _retime(model, solve, path, line, vmax, amax, settings):
+    """Time law of a refined path and its samples at the planner's period.
+
+    The law (:func:`~dexter_planner.timing.path_time_law`) sees every sample
+    of the refined path, so it slows the motion where the refinement put them
+    (where the joints turn fast) and nowhere else more than the joint limits
+    need; it never runs faster than the line's own law. The published samples
+    are then taken every sample period of time: ``s`` from the law, the IK
+    solved there from the path sample just before. Finite differences of
+    those samples may still exceed a limit by the law's grid resolution: the
+    law is then computed again on proportionally lower limits (twice at most)
+    before falling back to stretching the time axis.
+
+    Returns
+    -------
+    tuple or Plan
+        ``(times, Q, QD, QDD, scale)`` or a refusal.
+    """
+    cap = _nominal_rate(line, path.s)
+    factor = 1.0
+    for _ in range(3):
+        try:
+            t, sdot, sddot = path_time_law(path.s, path.positions, cap, vmax * factor, amax * factor * factor)
+        except ValueError as error:
+            return _failure(f"no time law within the joint limits along the refined path: {error}")
+        times = _sample_times(t[-1], settings.sample_period_s)
+        s_values, index = path_parameter_at(times, t, sdot, sddot, path.s)
+        Q = np.empty((times.size, model.n))
+        for k, (s, i) in enumerate(zip(s_values, index)):
+            if k == times.size - 1:
+                Q[k] = path.positions[-1]
+            elif s == path.s[i]:
+                Q[k] = path.positions[i]
+            else:
+                solution = solve(float(s), path.positions[i])
+                if not solution.success or np.abs(solution.q - path.positions[i]).max() > settings.max_joint_step_rad:
+                    return _failure(f"IK of the sample at s = {s:.4f} of the slowed path leaves the path's branch: "
+                                    f"{solution.reason or 'jump from the path sample before it'}",
+                                    ik_failure=solution.failure)
+                Q[k] = solution.q
+        QD = np.gradient(Q, times, axis=0, edge_order=2)
+        QDD = np.gradient(QD, times, axis=0, edge_order=2)
+        QD[0] = QD[-1] = 0.0
+        QDD[0] = QDD[-1] = 0.0
+        scale = time_scale_factor(QD, QDD, vmax, amax)
+        if scale <= 1.0:
+            return times, Q, QD, QDD, 1.0
+        factor /= 1.01 * scale
+    return times * scale, Q, QD / scale, QDD / (scale * scale), scale
 
 
 def plan_joint_move(model, q_start, q_goal, velocity_ratio, profile="", settings=None):
@@ -188,45 +257,42 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
     line = CartesianLine(T_start[:3, 3], T_start[:3, :3], T_goal[:3, 3], T_goal[:3, :3], vlin, vang,
                          duration=duration)
     times = _sample_times(duration, settings.sample_period_s)
-    Q = np.empty((times.size, model.n))
-    path_s = np.empty(times.size)
-    q = q_start.copy()
-    for k, t in enumerate(times):
-        sample = line.sample(t)
-        path_s[k] = sample.s
-        T = np.eye(4)
-        T[:3, :3], T[:3, 3] = sample.R, sample.p
-        elbow = elbow_start + sample.s * elbow_delta
-        j0 = None if j0_goal is None else q_start[0] + sample.s * j0_delta
-        if k == times.size - 1:
-            T, elbow = T_goal, elbow_goal
-            j0 = j0_goal
-        solution = ik.solve(T, elbow=elbow, q0=q, j0=j0, restarts=0)
-        if not solution.success:
-            along = 1000.0 * sample.s * line.length
-            return _failure(f"IK fails {along:.1f} mm along the line (s = {sample.s:.3f}): {solution.reason}",
-                            ik_failure=solution.failure)
-        step = np.abs(solution.q - q).max()
-        if k > 0 and step > settings.max_joint_step_rad:
-            j = int(np.argmax(np.abs(solution.q - q)))
-            return _failure(
-                f"IK solution jumps {math.degrees(step):.2f} deg on J{j} between samples at s = {sample.s:.3f} "
-                f"(limit {math.degrees(settings.max_joint_step_rad):.1f} deg): the line passes a singularity "
-                "or a joint limit")
-        q = solution.q
-        Q[k] = q
+    s_grid = line.sample_many(times).s
+    s_grid[-1] = 1.0
+
+    def solve(s, q_warm):
+        if s >= 1.0:
+            return ik.solve(T_goal, elbow=elbow_goal, q0=q_warm, j0=j0_goal, restarts=0)
+        j0 = None if j0_goal is None else q_start[0] + s * j0_delta
+        return ik.solve(line.pose_at(s), elbow=elbow_start + s * elbow_delta, q0=q_warm, j0=j0, restarts=0)
+
+    free = list(range(model.n)) if j0_goal is None else list(range(1, model.n))
+    path = follow_path(model, ik.kernel, solve, s_grid, q_start, settings.max_joint_step_rad,
+                       settings.max_bisections, free,
+                       describe=lambda s: f" ({1000.0 * s * line.length:.1f} mm along the line)")
+    if not path.success:
+        plan = _failure(path.reason, ik_failure=path.ik_failure)
+        plan.path_fault = path.fault
+        return plan
+    Q = path.positions
     if j0_goal is not None:
-        Q[:, 0] = q_start[0] + path_s * j0_delta
+        Q[:, 0] = q_start[0] + path.s * j0_delta
         Q[-1, 0] = j0_goal
-    QD = np.gradient(Q, times, axis=0, edge_order=2)
-    QDD = np.gradient(QD, times, axis=0, edge_order=2)
-    QD[0] = QD[-1] = 0.0
-    QDD[0] = QDD[-1] = 0.0
     vmax, amax = scaled_limits(model.limits.velocity, model.limits.acceleration, velocity_ratio)
-    scale = time_scale_factor(QD, QDD, vmax, amax)
-    if scale > 1.0:
-        # Seed 004 kinematic scaling: the same path, slower, so that no joint exceeds its limits.
-        times, QD, QDD = times * scale, QD / scale, QDD / (scale * scale)
+    if path.inserted:
+        retimed = _retime(model, solve, path, line, vmax, amax, settings)
+        if isinstance(retimed, Plan):
+            return retimed
+        times, Q, QD, QDD, scale = retimed
+    else:
+        QD = np.gradient(Q, times, axis=0, edge_order=2)
+        QDD = np.gradient(QD, times, axis=0, edge_order=2)
+        QD[0] = QD[-1] = 0.0
+        QDD[0] = QDD[-1] = 0.0
+        scale = time_scale_factor(QD, QDD, vmax, amax)
+        if scale > 1.0:
+            # Seed 004 kinematic scaling: the same path, slower, so that no joint exceeds its limits.
+            times, QD, QDD = times * scale, QD / scale, QDD / (scale * scale)
     reason = _check_limits(model, Q, QD, QDD, vmax, amax)
     if reason:
         return _failure(reason)
@@ -241,4 +307,7 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
                         f"{orientation_error:.4f} deg, elbow {elbow_error:.4f} deg")
     summary = (f"Cartesian line of {1000.0 * line.length:.1f} mm, {math.degrees(line.angle):.1f} deg in "
                f"{times[-1]:.3f} s" + (f" (time scaled x{scale:.2f} for the joint limits)" if scale > 1.0 else ""))
+    if path.inserted:
+        summary += (f"; {path.inserted} IK samples inserted where the joints turn fast, the motion slowed there "
+                    f"to the joint limits")
     return Plan(True, "", times, Q, QD, QDD, summary=summary, time_scale=scale)

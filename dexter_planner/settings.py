@@ -23,8 +23,12 @@ class PlannerSettings(SettingsBase):
     max_angular_speed_deg_s: float = setting("end-effector (and elbow) angular speed at velocity ratio 1, deg/s",
                                              config_key="limits.max_angular_speed_deg_s", low=0.1, high=360.0)
     max_joint_step_deg: float = setting(
-        "largest joint change between two IK samples of a Cartesian path; more is a branch jump and the plan "
-        "is refused, deg", config_key="planner.max_joint_step_deg", low=0.01, high=90.0)
+        "largest joint change between two IK samples of a Cartesian path; where it is exceeded the interval is "
+        "bisected, deg", config_key="planner.max_joint_step_deg", low=0.01, high=90.0)
+    max_bisections: int = setting(
+        "halvings of a sample interval of a Cartesian path where the IK jumps or fails: a jump (or failure) "
+        "still there at 1/2^n of the interval refuses the plan, a continuous solution is kept with the samples "
+        "inserted (and the motion slowed there)", config_key="planner.max_bisections", low=0, high=30)
     final_position_tolerance_mm: float = setting(
         "largest position error of the planned final configuration of a Cartesian move, mm",
         config_key="planner.final_position_tolerance_mm", low=1e-6, high=10.0)

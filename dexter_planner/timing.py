@@ -19,6 +19,8 @@ __all__ = [
     "trapezoidal_timing",
     "scaled_limits",
     "time_scale_factor",
+    "path_time_law",
+    "path_parameter_at",
 ]
 
 #: max of dr/ds for the quintic law, reached at s = 1/2.
@@ -209,3 +211,113 @@ def time_scale_factor(qd, qdd, vmax, amax):
     k_vel = float(np.max(np.max(np.abs(qd), axis=0) / v))
     k_acc = math.sqrt(float(np.max(np.max(np.abs(qdd), axis=0) / a)))
     return max(1.0, k_vel, k_acc)
+
+
+def path_time_law(s, q, sdot_max, vmax, amax):
+    """Time law along a sampled joint path within joint speed and acceleration limits.
+
+    The path is known at increasing parameters ``s_i`` (not evenly spaced:
+    the IK refinement adds samples where the joints turn quickly). The law
+    is the classic phase-plane integration on that grid: with ``x = sdot^2``
+    and a constant ``sddot = u_i`` on each interval, ``x_{i+1} = x_i + 2 u_i
+    ds_i``; joint ``j`` has ``qd = q' sdot`` and ``qdd = q' u + q'' x``.
+    ``x_i`` is capped by ``sdot_max(s_i)^2`` (the nominal law: the line's
+    Cartesian speed limit, rest at both ends), by the speed limits on both
+    adjacent intervals and by the largest ``x`` for which some ``u`` keeps
+    every joint within its acceleration; a forward pass then accelerates as
+    hard as the limits allow and a backward pass brakes as hard, each ``x_i``
+    being the smaller of the two. Derivatives ``q'`` and ``q''`` are finite
+    differences on the grid, so the limits hold to the grid's resolution:
+    check the sampled result.
+
+    Parameters
+    ----------
+    s : array_like, shape (m,)
+        Increasing path parameters, m >= 2.
+    q : array_like, shape (m, n)
+        Joint positions at ``s`` [rad].
+    sdot_max : array_like, shape (m,)
+        Largest path rate at each ``s`` [1/s]; 0 at the ends for rest there.
+    vmax, amax : array_like, shape (n,)
+        Joint speed [rad/s] and acceleration [rad/s^2] limits, > 0.
+
+    Returns
+    -------
+    t, sdot, sddot : ndarray
+        Times of the samples from the start [s] (shape (m,)), the path rate
+        there [1/s] (shape (m,)) and the constant path acceleration on each
+        interval [1/s^2] (shape (m - 1,)).
+    """
+    s = np.asarray(s, dtype=float)
+    q = np.asarray(q, dtype=float)
+    vmax = np.asarray(vmax, dtype=float)
+    amax = np.asarray(amax, dtype=float)
+    ds = np.diff(s)
+    if s.size < 2 or np.any(ds <= 0.0):
+        raise ValueError("the path parameters must increase, at least two of them")
+    slope = np.diff(q, axis=0) / ds[:, None]
+    qp = np.gradient(q, s, axis=0)
+    qpp = np.gradient(qp, s, axis=0)
+    cap = np.asarray(sdot_max, dtype=float) ** 2
+    # Speed limits on both intervals next to each sample.
+    with np.errstate(divide="ignore"):
+        x_speed = np.min((vmax / np.abs(slope)) ** 2, axis=1)
+    cap[:-1] = np.minimum(cap[:-1], x_speed)
+    cap[1:] = np.minimum(cap[1:], x_speed)
+    # Acceleration: joint j bounds u within [-A_j / |q'_j|, A_j / |q'_j|] - (q''_j / q'_j) x; some u exists for
+    # every pair (j, k) only while (beta_j - beta_k) x <= A_k / |q'_k| + A_j / |q'_j|. Joints at rest along the
+    # path (q' = 0) only bound x by A / |q''|.
+    tiny = 1e-12
+    moving = np.abs(qp) > tiny
+    reach = np.where(moving, amax / np.where(moving, np.abs(qp), 1.0), np.inf)
+    beta = np.where(moving, -qpp / np.where(moving, qp, 1.0), 0.0)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        gap = beta[:, :, None] - beta[:, None, :]
+        room = reach[:, :, None] + reach[:, None, :]
+        pair = np.where(gap > 0.0, room / gap, np.inf)
+        still = np.where(~moving & (np.abs(qpp) > tiny), amax / np.abs(qpp), np.inf)
+    cap = np.minimum(cap, np.minimum(pair.reshape(s.size, -1).min(axis=1), still.min(axis=1)))
+
+    def u_bounds(i, x):
+        lo = np.max(np.where(moving[i], -reach[i] + beta[i] * x, -np.inf))
+        hi = np.min(np.where(moving[i], reach[i] + beta[i] * x, np.inf))
+        return lo, hi
+
+    x = cap.copy()
+    x[0] = min(x[0], cap[0])
+    for i in range(s.size - 1):
+        _, hi = u_bounds(i, x[i])
+        x[i + 1] = min(x[i + 1], max(x[i] + 2.0 * ds[i] * hi, 0.0))
+    for i in range(s.size - 2, -1, -1):
+        lo, _ = u_bounds(i + 1, x[i + 1])
+        x[i] = min(x[i], max(x[i + 1] - 2.0 * ds[i] * lo, 0.0))
+    sdot = np.sqrt(np.maximum(x, 0.0))
+    rate = sdot[:-1] + sdot[1:]
+    if np.any(rate <= 0.0):
+        i = int(np.argmin(rate))
+        raise ValueError(f"the path cannot move between s = {s[i]:.6g} and {s[i + 1]:.6g} within the limits")
+    t = np.concatenate(([0.0], np.cumsum(2.0 * ds / rate)))
+    sddot = (x[1:] - x[:-1]) / (2.0 * ds)
+    return t, sdot, sddot
+
+
+def path_parameter_at(times, t, sdot, sddot, s):
+    """Path parameter at ``times`` under the law of :func:`path_time_law`.
+
+    Parameters
+    ----------
+    times : array_like, shape (k,)
+        Times [s], within ``[0, t[-1]]``.
+    t, sdot, sddot, s : ndarray
+        The law's sample times [s], rates [1/s], interval accelerations [1/s^2] and path parameters.
+
+    Returns
+    -------
+    ndarray, shape (k,)
+        ``s(times)``, and the index of the interval of each time (shape (k,)).
+    """
+    times = np.asarray(times, dtype=float)
+    i = np.clip(np.searchsorted(t, times, side="right") - 1, 0, s.size - 2)
+    tau = times - t[i]
+    value = s[i] + sdot[i] * tau + 0.5 * sddot[i] * tau * tau
+    return np.clip(value, s[i], s[i + 1]), i

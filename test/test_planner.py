@@ -7,6 +7,7 @@ import pytest
 
 from dexter_model import RobotModel
 from dexter_planner.ik import IKFailure, IKSolver
+from dexter_planner.path import PathFault
 from dexter_planner.planning import plan_cartesian_move, plan_joint_move
 from dexter_model.trajectory import SampledTrajectory
 
@@ -110,8 +111,8 @@ def test_ik_failure_along_the_line_is_reported(ik):
     q1 = np.radians([32.3, -22.3, 95.5, 92.3, 35.6, 28.9, 36.2, -21.3])
     plan = plan_cartesian_move(MODEL, ik, q0, MODEL.fk(q1), MODEL.elbow_angle(q1), 1.0, j0_goal=float(q1[0]))
     assert not plan.success
-    assert plan.reason.startswith("IK fails ") and "along the line" in plan.reason
-    assert plan.ik_failure is IKFailure.JOINT_LIMITS
+    assert plan.reason.startswith("joint limit reached at s = ") and "mm along the line" in plan.reason
+    assert plan.ik_failure is IKFailure.JOINT_LIMITS and plan.path_fault is PathFault.JOINT_LIMIT
     assert "joint limits: the solution found needs J4 = " in plan.reason
 
 
