@@ -119,45 +119,44 @@ def _retime(model, solve, path, line, vmax, amax, settings):
     need; it never runs faster than the line's own law. The published samples
     are then taken every sample period of time: ``s`` from the law, the IK
     solved there from the path sample just before. Finite differences of
-    those samples may still exceed a limit by the law's grid resolution: the
-    law is then computed again on proportionally lower limits (twice at most)
-    before falling back to stretching the time axis.
+    those samples may still exceed a limit (the law's derivatives are finite
+    differences on the path's grid: a kink, where a joint stops at its limit,
+    is seen too softly); the whole time axis is then stretched (the samples
+    are then ``scale`` periods apart). Computing the law again on lower
+    limits, or with its cap lowered around the samples over a limit, was
+    tried: both made the motion slower and did not remove the excess.
 
     Returns
     -------
     tuple or Plan
         ``(times, Q, QD, QDD, scale)`` or a refusal.
     """
-    cap = _nominal_rate(line, path.s)
-    factor = 1.0
-    for _ in range(3):
-        try:
-            t, sdot, sddot = path_time_law(path.s, path.positions, cap, vmax * factor, amax * factor * factor)
-        except ValueError as error:
-            return _failure(f"no time law within the joint limits along the refined path: {error}")
-        times = _sample_times(t[-1], settings.sample_period_s)
-        s_values, index = path_parameter_at(times, t, sdot, sddot, path.s)
-        Q = np.empty((times.size, model.n))
-        for k, (s, i) in enumerate(zip(s_values, index)):
-            if k == times.size - 1:
-                Q[k] = path.positions[-1]
-            elif s == path.s[i]:
-                Q[k] = path.positions[i]
-            else:
-                solution = solve(float(s), path.positions[i])
-                if not solution.success or np.abs(solution.q - path.positions[i]).max() > settings.max_joint_step_rad:
-                    return _failure(f"IK of the sample at s = {s:.4f} of the slowed path leaves the path's branch: "
-                                    f"{solution.reason or 'jump from the path sample before it'}",
-                                    ik_failure=solution.failure)
-                Q[k] = solution.q
-        QD = np.gradient(Q, times, axis=0, edge_order=2)
-        QDD = np.gradient(QD, times, axis=0, edge_order=2)
-        QD[0] = QD[-1] = 0.0
-        QDD[0] = QDD[-1] = 0.0
-        scale = time_scale_factor(QD, QDD, vmax, amax)
-        if scale <= 1.0:
-            return times, Q, QD, QDD, 1.0
-        factor /= 1.01 * scale
+    try:
+        t, sdot, sddot = path_time_law(path.s, path.positions, _nominal_rate(line, path.s), vmax, amax)
+    except ValueError as error:
+        return _failure(f"no time law within the joint limits along the refined path: {error}")
+    times = _sample_times(t[-1], settings.sample_period_s)
+    s_values, index = path_parameter_at(times, t, sdot, sddot, path.s)
+    Q = np.empty((times.size, model.n))
+    for k, (s, i) in enumerate(zip(s_values, index)):
+        if k == times.size - 1:
+            Q[k] = path.positions[-1]
+        elif s == path.s[i]:
+            Q[k] = path.positions[i]
+        else:
+            solution = solve(float(s), path.positions[i])
+            if not solution.success or np.abs(solution.q - path.positions[i]).max() > settings.max_joint_step_rad:
+                return _failure(f"IK of the sample at s = {s:.4f} of the slowed path leaves the path's branch: "
+                                f"{solution.reason or 'jump from the path sample before it'}",
+                                ik_failure=solution.failure)
+            Q[k] = solution.q
+    QD = np.gradient(Q, times, axis=0, edge_order=2)
+    QDD = np.gradient(QD, times, axis=0, edge_order=2)
+    QD[0] = QD[-1] = 0.0
+    QDD[0] = QDD[-1] = 0.0
+    scale = time_scale_factor(QD, QDD, vmax, amax)
+    if scale <= 1.0:
+        return times, Q, QD, QDD, 1.0
     return times * scale, Q, QD / scale, QDD / (scale * scale), scale
 
 
