@@ -116,15 +116,17 @@ def _singularity_figures(model, kernel, q, free):
             f"elbow {1000.0 * offset:.1f} mm off the shoulder-wrist line, that line {tilt:.4f} deg from vertical")
 
 
-def _fault(model, kernel, free, s_a, q_a, s_b, solution, max_step, describe):
+def _fault(model, ik, free, s_a, q_a, s_b, solution, max_step, describe):
     """Classify what stops the path between ``s_a`` (solved, ``q_a``) and ``s_b`` at the finest spacing."""
+    kernel = ik.kernel
     where = describe(s_a)
     if not solution.success:
         fault = _FAULT_OF_IK[solution.failure]
         limits = _at_limits(model, q_a)
         if fault is PathFault.NOT_CONVERGED and limits:
             fault = PathFault.JOINT_LIMIT
-        elif fault is PathFault.NOT_CONVERGED and sigma_min(kernel, [float(v) for v in q_a], free, True) < 0.02:
+        elif (fault is PathFault.NOT_CONVERGED
+              and sigma_min(kernel, [float(v) for v in q_a], free, True) < ik.newton.singular_epsilon):
             fault = PathFault.SINGULAR
         extra = "; ".join(limits) if fault is PathFault.JOINT_LIMIT and limits else ""
         if fault is PathFault.SINGULAR:
@@ -135,22 +137,23 @@ def _fault(model, kernel, free, s_a, q_a, s_b, solution, max_step, describe):
     j = int(np.argmax(delta))
     jump = (f"the IK solution jumps {math.degrees(delta[j]):.2f} deg on {model.joint_names[j]} within "
             f"ds = {s_b - s_a:.2g} (limit {math.degrees(max_step):.1f} deg)")
-    limits = _at_limits(model, q_a) + [f"after it {t}" for t in _at_limits(model, solution.q)]
+    limits = _at_limits(model, q_a) + [f"beyond it {t}" for t in _at_limits(model, solution.q)]
     if limits:
-        return PathFault.JOINT_LIMIT, f"{PathFault.JOINT_LIMIT.value} at s = {s_a:.4f}{where}: {'; '.join(limits)}; {jump}"
+        return (PathFault.JOINT_LIMIT,
+                f"{PathFault.JOINT_LIMIT.value} at s = {s_a:.4f}{where}: {'; '.join(limits)}; {jump}")
     figures = _singularity_figures(model, kernel, q_a, free)
     return PathFault.SINGULAR, f"{PathFault.SINGULAR.value} at s = {s_a:.4f}{where}: {jump}; {figures}"
 
 
-def follow_path(model, kernel, solve, s_grid, q_start, max_step, max_bisections, free, describe=lambda s: ""):
+def follow_path(model, ik, solve, s_grid, q_start, max_step, max_bisections, free, describe=lambda s: ""):
     """Solve the IK at every ``s`` of ``s_grid``, bisecting where the solution jumps or the solve fails.
 
     Parameters
     ----------
     model : dexter_model.RobotModel
         Robot (joint names and limits, for the messages).
-    kernel : dexter_model.kernel.FusedKernel
-        The IK's kernel (smallest singular value of the task Jacobian, for the messages).
+    ik : dexter_planner.ik.IKSolver
+        The solver behind ``solve`` (its kernel and singular threshold, for the messages).
     solve : callable
         ``solve(s, q_warm) -> IKSolution``: the IK of the path's pose at ``s``, warm-started from ``q_warm``.
     s_grid : array_like
@@ -187,7 +190,7 @@ def follow_path(model, kernel, solve, s_grid, q_start, max_step, max_bisections,
                 targets.pop()
                 continue
             if target - s_a <= finest * (1.0 + 1e-9):
-                fault, reason = _fault(model, kernel, free, s_a, q_a, target, solution, max_step, describe)
+                fault, reason = _fault(model, ik, free, s_a, q_a, target, solution, max_step, describe)
                 return PathSamples(False, np.array(s_out), np.array(q_out), len(s_out) - k, reason, fault, s_a,
                                    solution.failure)
             targets.append(0.5 * (s_a + target))

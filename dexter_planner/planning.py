@@ -266,7 +266,7 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
         return ik.solve(line.pose_at(s), elbow=elbow_start + s * elbow_delta, q0=q_warm, j0=j0, restarts=0)
 
     free = list(range(model.n)) if j0_goal is None else list(range(1, model.n))
-    path = follow_path(model, ik.kernel, solve, s_grid, q_start, settings.max_joint_step_rad,
+    path = follow_path(model, ik, solve, s_grid, q_start, settings.max_joint_step_rad,
                        settings.max_bisections, free,
                        describe=lambda s: f" ({1000.0 * s * line.length:.1f} mm along the line)")
     if not path.success:

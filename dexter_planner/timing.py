@@ -313,8 +313,8 @@ def path_parameter_at(times, t, sdot, sddot, s):
 
     Returns
     -------
-    ndarray, shape (k,)
-        ``s(times)``, and the index of the interval of each time (shape (k,)).
+    s_values, interval : ndarray, shape (k,)
+        ``s(times)`` and the index of the law's interval that holds each time.
     """
     times = np.asarray(times, dtype=float)
     i = np.clip(np.searchsorted(t, times, side="right") - 1, 0, s.size - 2)
