@@ -139,6 +139,11 @@ def test_node_answers_a_request_with_a_valid_trajectory(ros, client):
         wait_until(lambda: trajectories, 30, what="planned_trajectory")
         msg = trajectories[-1]
         assert msg.success and msg.motion_id == 7
+        # The driver re-sending the same request gets the same answer again, not a new plan
+        # (the message names the planning time of the first one).
+        publisher.publish(request)
+        wait_until(lambda: len(trajectories) >= 2, 30, what="the answer to the re-sent request")
+        assert trajectories[-1] == msg
         points = msg.trajectory.points
         times = [p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec for p in points]
         assert np.all(np.diff(times) > 0) and times[-1] == pytest.approx(msg.duration)
