@@ -1,6 +1,7 @@
 """The controller lost in the middle of a full-speed move: controlled stop, rebound, hold.
 
-For each driver mode (fast, then realtime) and each way of losing the controller (SIGKILL; SIGSTOP
+For each transmission (rigid, then the cable-driven default), each driver mode (fast, then realtime)
+and each way of losing the controller (SIGKILL; SIGSTOP
 then SIGCONT once the arm holds), one fresh suite runs ``dexter_testing.faults.lose_controller``: a
 long joint move at velocity 1.0 from home, the controller lost while it cruises, then 10 s of sim
 time of hold. Printed per run, from the driver's ``joint_states`` (end-effector by forward
@@ -39,9 +40,10 @@ def main():
     rclpy.init()
     runs = []
     try:
-        for mode in ("fast",) if args.quick else ("fast", "realtime"):
-            for how in ("kill", "freeze"):
-                runs.append(lose_controller(how, mode=mode, hold_s=10.0))
+        for transmission in ("rigid", "cable"):
+            for mode in ("fast",) if args.quick else ("fast", "realtime"):
+                for how in ("kill", "freeze"):
+                    runs.append(lose_controller(how, mode=mode, hold_s=10.0, transmission=transmission))
     finally:
         rclpy.try_shutdown()
     rows = [[f.mode, f.how, f"{f.ee_speed_mm_s:.0f}", f"{f.travel_mm:.2f}", f"{f.allowed_mm:.2f}",

@@ -80,7 +80,7 @@ def ramp_distance_mm(q, qd, brake_after_s):
     return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
 
 
-def lose_controller(how="kill", mode="fast", hold_s=10.0):
+def lose_controller(how="kill", mode="fast", hold_s=10.0, transmission="rigid"):
     """Run the scenario once; returns its :class:`StopFigures`.
 
     Parameters
@@ -92,6 +92,9 @@ def lose_controller(how="kill", mode="fast", hold_s=10.0):
         Driver mode, ``fast`` or ``realtime``.
     hold_s : float
         Sim seconds of hold measured after the stop.
+    transmission : str
+        The driver's ``transmission``: ``rigid`` (the stop's own behaviour) or ``cable`` (the encoders
+        also see the elastic transmission ring after the stop).
     """
     from diagnostic_msgs.msg import DiagnosticArray
     from sensor_msgs.msg import JointState
@@ -102,7 +105,7 @@ def lose_controller(how="kill", mode="fast", hold_s=10.0):
     from dexter_driver.settings import DriverSettings
 
     settings = DriverSettings.from_config(MODEL.config, mode=mode)
-    suite = Suite(driver_params={"mode": mode, "fast_idle_rtf": 2.0})
+    suite = Suite(driver_params={"mode": mode, "fast_idle_rtf": 2.0, "transmission": transmission})
     client = RosClient(f"faults_{how}_{mode}")
     try:
         suite.wait_ready(client)
@@ -150,7 +153,7 @@ def lose_controller(how="kill", mode="fast", hold_s=10.0):
         time.sleep(1.5)  # one more diagnostics period of the driver
         values = next((v for v in map(diagnostic_values, reversed(diagnostics)) if v is not None), {})
         dropped = sum(int(v) for k, v in (values or {}).items() if k.startswith("dropped joint_command"))
-        return StopFigures(how, mode, speed, travel, lag + ramp + 1.0, ramp, lag, rebound, drift,
+        return StopFigures(how, f"{mode}, {transmission}", speed, travel, lag + ramp + 1.0, ramp, lag, rebound, drift,
                            float(stamps[window][-1] - stamps[window][0]) * 1e-9, answer.message, answer.success,
                            dropped, int((values or {}).get("watchdog_trips", 0)))
     finally:

@@ -114,7 +114,7 @@ def quintic(core, start, target, seconds):
         raise RuntimeError(reason)
     for _ in range(steps):
         core.step()
-    core.finish()
+    core.hold(positions[-1])  # the end of the move, as the controller's final hold
 
 
 def repeatability(model, approaches=20, spread_deg=8.0, settle=1.5, seed=7):
@@ -261,7 +261,7 @@ def stop_and_ring(model, joint=4, seconds_after=1.0):
             raise RuntimeError(reason)
         for _ in range(speed.size):
             core.step()
-        core.finish()
+        core.hold(positions[-1])
         encoder, true = hold(core, seconds_after)
         modes = locked_modes(core, true[-1])
     finally:

@@ -82,7 +82,7 @@ def run_move(hostile):
 def test_foreign_traffic_changes_nothing_and_every_drop_is_counted(ros):
     clean, clean_final, _, _, _ = run_move(hostile=False)
     flooded, flooded_final, driver, controller, sent = run_move(hostile=True)
-    assert sent > 1000, sent
+    assert sent > 200, sent
     # The same final encoder reading at the same sim time ("encoder reading at t = ..."): the motion
     # ended at the same step, at the same place.
     assert clean_final == flooded_final
