@@ -110,6 +110,7 @@ controller:
   cartesian_goal_deg: 0.005       # ... of the measured orientation, deg
   elbow_goal_deg: 0.05            # ... of the measured elbow angle, deg
   status_period_s: 0.1            # EXECUTING reports on motion_status, s of sim time
+  feedback_period_s: 0.02         # ... of followed trajectories: the FollowJointTrajectory feedback, s (50 Hz)
   constraints:
     J0: {goal_deg: 0.002, trajectory_deg: 2.0, stopped_velocity_deg_s: 0.5}
     J1: {goal_deg: 0.002, trajectory_deg: 2.0, stopped_velocity_deg_s: 0.5}

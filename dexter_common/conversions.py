@@ -43,3 +43,31 @@ def float_array(values):
     the 80-value fields of a joint command).
     """
     return array.array("d", np.ascontiguousarray(values, dtype=float).tobytes())
+
+
+def tolerances_to_msg(requested, msg):
+    """Fill a dexter_interfaces/TrajectoryTolerances from a :class:`~dexter_model.trajectory_goal.RequestedTolerances`."""
+    msg.path_position = float_array(requested.path_position)
+    msg.path_velocity = float_array(requested.path_velocity)
+    msg.goal_position = float_array(requested.goal_position)
+    msg.goal_velocity = float_array(requested.goal_velocity)
+    msg.goal_time = float(requested.goal_time)
+    return msg
+
+
+def tolerances_from_msg(msg, n):
+    """The :class:`~dexter_model.trajectory_goal.RequestedTolerances` of a TrajectoryTolerances message.
+
+    An empty array means every joint at its default (0). Raises ValueError for another length.
+    """
+    from dexter_model.trajectory_goal import RequestedTolerances
+
+    columns = {}
+    for name in ("path_position", "path_velocity", "goal_position", "goal_velocity"):
+        values = np.asarray(getattr(msg, name), dtype=float)
+        if values.size == 0:
+            values = np.zeros(n)
+        elif values.shape != (n,):
+            raise ValueError(f"tolerances.{name} has {values.size} values, expected {n} (or none)")
+        columns[name] = values
+    return RequestedTolerances(goal_time=float(msg.goal_time), **columns)

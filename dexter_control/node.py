@@ -7,12 +7,13 @@ from rclpy.node import Node
 from sensor_msgs.msg import JointState
 
 from dexter_common import topics
-from dexter_common.conversions import float_array, stamp_to_ns
+from dexter_common.conversions import float_array, stamp_to_ns, tolerances_from_msg
 from dexter_common.parameters import declare_all, declare_config
 from dexter_common.runner import run_node
 from dexter_interfaces.msg import JointCommand, MotionRequest, MotionStatus, PlannedTrajectory
 from dexter_model import RobotModel
 from dexter_model.motion_state import ErrorCode, MotionState
+from dexter_model.trajectory_goal import resolve_tolerances
 
 from .dynamics import DynamicsModel
 from .settings import ControllerSettings
@@ -34,7 +35,7 @@ class ControllerNode(Node):
         self.latest_state = None
         self.start_after_ns = 0
         self.command_pub = self.create_publisher(JointCommand, topics.JOINT_COMMAND, topics.RELIABLE)
-        self.status_pub = self.create_publisher(MotionStatus, topics.MOTION_STATUS, topics.RELIABLE)
+        self.status_pub = self.create_publisher(MotionStatus, topics.MOTION_STATUS, topics.STATUS)
         self.create_subscription(PlannedTrajectory, topics.PLANNED_TRAJECTORY, self._on_trajectory, topics.RELIABLE)
         self.create_subscription(MotionRequest, topics.MOTION_REQUEST, self._on_request, topics.RELIABLE)
         self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, 1)
@@ -51,9 +52,18 @@ class ControllerNode(Node):
         QD = np.array([pt.velocities for pt in points])
         QDD = np.array([pt.accelerations for pt in points])
         cartesian = msg.type in (MotionRequest.TYPE_CARTESIAN, MotionRequest.TYPE_CARTESIAN_J0)
+        tolerances = start_time = None
         try:
+            if msg.type == MotionRequest.TYPE_TRAJECTORY:
+                # A followed trajectory: the goal's tolerances over the configured defaults (JTC rule), and
+                # its own start time when it has one.
+                tolerances = resolve_tolerances(self.tracker.default_tolerances(),
+                                                tolerances_from_msg(msg.tolerances, self.model.n))
+                start_ns = stamp_to_ns(msg.trajectory.header.stamp)
+                start_time = start_ns * 1e-9 if start_ns else None
             preempted, accepted = self.tracker.start(msg.motion_id, cartesian, times, Q, QD, QDD,
-                                                     j0_fixed=msg.type == MotionRequest.TYPE_CARTESIAN_J0)
+                                                     j0_fixed=msg.type == MotionRequest.TYPE_CARTESIAN_J0,
+                                                     tolerances=tolerances, start_time=start_time)
         except ValueError as error:
             rejected = MotionStatus(motion_id=msg.motion_id, state=MotionState.REJECTED,
                                     error_code=ErrorCode.INVALID_GOAL,
@@ -112,6 +122,11 @@ class ControllerNode(Node):
                            time_remaining=float(status.time_remaining),
                            tracking_error=status.tracking_error.tolist(),
                            max_tracking_error=float(status.max_tracking_error), message=status.message)
+        if status.desired_position is not None:
+            msg.desired_position = float_array(status.desired_position)
+            msg.desired_velocity = float_array(status.desired_velocity)
+            msg.actual_position = float_array(status.actual_position)
+            msg.actual_velocity = float_array(status.actual_velocity)
         msg.stamp = stamp
         self.status_pub.publish(msg)
 

@@ -23,8 +23,11 @@ class ControllerSettings(SettingsBase):
         "operational-space correction: position gain k_p, dimensionless (both 0 = off)",
         config_key="controller.cartesian_position_gain", low=0.0, high=5.0)
     payload: bool = setting("the controller's dynamics model includes the configured payload", default=False)
-    status_period: float = setting("spacing of EXECUTING reports, s of sim time",
+    status_period: float = setting("spacing of EXECUTING reports of the Dexter moves, s of sim time",
                                    config_key="controller.status_period_s", low=0.001, high=10.0)
+    feedback_period: float = setting(
+        "spacing of EXECUTING reports of followed trajectories (FollowJointTrajectory feedback), s of sim time",
+        config_key="controller.feedback_period_s", low=0.001, high=1.0)
 
     @property
     def period(self):

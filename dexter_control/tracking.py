@@ -2,6 +2,14 @@
 
 The tracker runs once per joint-state sample. Its time base is the stamp of
 those samples (simulated time), so nothing here depends on the wall clock.
+
+Every motion is checked against per-joint tolerances in the form of
+:class:`~dexter_model.trajectory_goal.ResolvedTolerances` (a positive value
+is checked, 0 is not): the Dexter moves use the configured defaults
+(:meth:`Tracker.default_tolerances`) and must hold the goal for
+``settle_time``; a followed trajectory (FollowJointTrajectory goal) brings its
+own, resolved by the JTC rule, and succeeds at the first state within its goal
+tolerance at or after its end, as joint_trajectory_controller does.
 """
 
 import math
@@ -11,6 +19,7 @@ import numpy as np
 
 from dexter_model.motion_state import ErrorCode, MotionState
 from dexter_model.trajectory import SampledTrajectory
+from dexter_model.trajectory_goal import ResolvedTolerances
 
 from .laws import OperationalSpaceCorrection, feedforward, task_error
 from .settings import ControllerSettings
@@ -90,6 +99,11 @@ class Status:
     max_tracking_error: float
     message: str = ""
     error_code: ErrorCode = ErrorCode.SUCCESSFUL
+    #: The reference (rad, rad/s) and the measured state (rad, rad/s) it was compared with; None before tracking.
+    desired_position: np.ndarray = None
+    desired_velocity: np.ndarray = None
+    actual_position: np.ndarray = None
+    actual_velocity: np.ndarray = None
 
 
 @dataclass
@@ -98,11 +112,17 @@ class _Motion:
     cartesian: bool
     free: np.ndarray
     trajectory: SampledTrajectory
+    limits: ResolvedTolerances
+    settle_time: float
+    status_period: float
+    followed: bool
     start_time: float = None
     settled_since: float = None
     max_error: float = 0.0
     last_status: float = -math.inf
     errors: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    desired: tuple = (None, None)
+    actual: tuple = (None, None)
 
 
 class Tracker:
@@ -127,11 +147,13 @@ class Tracker:
     cartesian_position_gain : float
         Position gain ``k_p`` of the correction (dimensionless); both 0 disable it.
     status_period : float
-        Spacing of EXECUTING reports, s of sim time.
+        Spacing of EXECUTING reports of the Dexter moves, s of sim time.
+    feedback_period : float
+        Spacing of EXECUTING reports of followed trajectories (the action's feedback), s of sim time.
     """
 
     def __init__(self, model, dynamics, mode, period, horizon, tolerances, cartesian_gain, status_period=0.1,
-                 cartesian_position_gain=0.0):
+                 cartesian_position_gain=0.0, feedback_period=0.02):
         self.model = model
         self.dynamics = dynamics
         self.mode = mode
@@ -141,6 +163,7 @@ class Tracker:
         self.correction = (OperationalSpaceCorrection(model, cartesian_gain, cartesian_position_gain)
                            if cartesian_gain > 0 or cartesian_position_gain > 0 else None)
         self.status_period = float(status_period)
+        self.feedback_period = float(feedback_period)
         self.motion = None
         self._now = None
 
@@ -149,7 +172,8 @@ class Tracker:
         """The tracker of a controller with ``settings`` (a ControllerSettings; tolerances from the config)."""
         tolerances = Tolerances.from_config(model.config["controller"], model.joint_names)
         return cls(model, dynamics, settings.mode, settings.period, settings.horizon_samples, tolerances,
-                   settings.cartesian_gain, settings.status_period, settings.cartesian_position_gain)
+                   settings.cartesian_gain, settings.status_period, settings.cartesian_position_gain,
+                   settings.feedback_period)
 
     @classmethod
     def from_config(cls, model, dynamics, **overrides):
@@ -161,8 +185,20 @@ class Tracker:
         """True while a motion is being tracked."""
         return self.motion is not None
 
-    def start(self, motion_id, cartesian, times, positions, velocities, accelerations, j0_fixed=False):
-        """Take a new trajectory; returns the status of a motion it preempts (or None) and the ACCEPTED status."""
+    def default_tolerances(self):
+        """The configured tolerances as :class:`ResolvedTolerances` (no path velocity check, as JTC's default)."""
+        tol = self.tolerances
+        return ResolvedTolerances(tol.path.copy(), np.zeros(self.model.n), tol.goal.copy(),
+                                  tol.stopped_velocity.copy(), tol.goal_time)
+
+    def start(self, motion_id, cartesian, times, positions, velocities, accelerations, j0_fixed=False,
+              tolerances=None, start_time=None):
+        """Take a new trajectory; returns the status of a motion it preempts (or None) and the ACCEPTED status.
+
+        ``tolerances`` (a ResolvedTolerances) makes it a followed trajectory: checked against them, no settle
+        time, reported every ``feedback_period``. ``start_time`` (s of sim time) is when its time 0 falls;
+        None: the first state it is updated with. Before it the reference is the first point, at rest.
+        """
         preempted = None
         if self.motion is not None:
             preempted = self._status(MotionState.PREEMPTED, self.motion.errors, f"preempted by motion {motion_id}",
@@ -174,7 +210,12 @@ class Tracker:
             accelerations = np.zeros_like(positions)
         trajectory = SampledTrajectory(times, positions, velocities, accelerations)
         free = np.arange(1 if j0_fixed else 0, self.model.n)
-        self.motion = _Motion(motion_id, cartesian, free, trajectory, errors=np.zeros(self.model.n))
+        followed = tolerances is not None
+        self.motion = _Motion(motion_id, cartesian, free, trajectory,
+                              tolerances if followed else self.default_tolerances(),
+                              0.0 if followed else self.tolerances.settle_time,
+                              self.feedback_period if followed else self.status_period, followed,
+                              start_time=start_time, errors=np.zeros(self.model.n))
         return preempted, self._status(MotionState.ACCEPTED, self.motion.errors, f"trajectory of {trajectory.duration:.3f} s")
 
     def stop(self, motion_id):
@@ -191,7 +232,7 @@ class Tracker:
         elapsed = 0.0 if m.start_time is None or self._now is None else self._now - m.start_time
         progress = 1.0 if state == MotionState.SUCCEEDED else min(max(elapsed / duration, 0.0), 1.0) if duration > 0 else 1.0
         return Status(m.motion_id, state, progress, max(duration - elapsed, 0.0), errors.copy(), m.max_error, message,
-                      error_code)
+                      error_code, *m.desired, *m.actual)
 
     def update(self, t, q, qd):
         """One controller step at the state sample ``(t, q, qd)``.
@@ -218,28 +259,29 @@ class Tracker:
         errors = reference - q
         m.errors = errors
         m.max_error = max(m.max_error, float(np.abs(errors).max()))
-        over = np.abs(errors) > self.tolerances.path
-        if np.any(over):
-            j = int(np.argmax(over))
-            return self._end(MotionState.ABORTED, errors, f"path tolerance violated: J{j} tracking error "
-                             f"{math.degrees(errors[j]):.3f} deg > {math.degrees(self.tolerances.path[j]):.3f} deg;"
-                             " arm holding", error_code=ErrorCode.PATH_TOLERANCE_VIOLATED)
+        m.desired, m.actual = (reference.copy(), QD[0].copy()), (np.array(q, dtype=float), np.array(qd, dtype=float))
+        violation = self._path_violation(m.limits, errors, QD[0] - qd)
+        if violation:
+            return self._end(MotionState.ABORTED, errors, f"path tolerance violated: {violation}; arm holding",
+                             error_code=ErrorCode.PATH_TOLERANCE_VIOLATED)
         if tau >= m.trajectory.duration:
             inside, detail = self._goal_reached(m, Q[0], q, qd)
             if not inside:
                 m.settled_since = None
             elif m.settled_since is None:
                 m.settled_since = t
-            if inside and t - m.settled_since >= self.tolerances.settle_time - 1e-9:
+            if inside and t - m.settled_since >= m.settle_time - 1e-9:
                 return self._end(MotionState.SUCCEEDED, errors, f"goal reached: {detail}", hold_position=Q[0].copy())
-            if tau > m.trajectory.duration + self.tolerances.goal_time:
-                return self._end(MotionState.ABORTED, errors, f"goal not reached {self.tolerances.goal_time:.1f} s "
-                                 f"after the planned end: {detail}; arm holding",
+            if tau > m.trajectory.duration + m.limits.goal_time:
+                late = m.limits.goal_time
+                text = (f"goal tolerance violated {late:.3f} s after the trajectory's end" if m.followed
+                        else f"goal not reached {late:.1f} s after the planned end")
+                return self._end(MotionState.ABORTED, errors, f"{text}: {detail}; arm holding",
                                  error_code=ErrorCode.GOAL_TOLERANCE_VIOLATED)
         effort = self._horizon_feedforward(Q, QD, QDD)
         command = Command(self.offsets.copy(), Q, QD, effort)
         status = None
-        if t - m.last_status >= self.status_period - 1e-9:
+        if t - m.last_status >= m.status_period - 1e-9:
             m.last_status = t
             status = self._status(MotionState.EXECUTING, errors, "executing")
         return command, status
@@ -264,9 +306,23 @@ class Tracker:
         effort[1:] = exact[1] + weights * (exact[2] - exact[1])
         return effort
 
+    @staticmethod
+    def _path_violation(limits, position_errors, velocity_errors):
+        """The first path tolerance exceeded (joint, error and tolerance), or ""."""
+        for errors, tolerance, unit in ((position_errors, limits.path_position, "deg"),
+                                        (velocity_errors, limits.path_velocity, "deg/s")):
+            over = (tolerance > 0.0) & (np.abs(errors) > tolerance)
+            if np.any(over):
+                j = int(np.argmax(over))
+                kind = "tracking error" if unit == "deg" else "velocity error"
+                return (f"J{j} {kind} {math.degrees(errors[j]):.3f} {unit} > "
+                        f"{math.degrees(tolerance[j]):.3f} {unit}")
+        return ""
+
     def _goal_reached(self, m, q_goal, q, qd):
         tol = self.tolerances
-        moving = np.abs(qd) > tol.stopped_velocity
+        limits = m.limits
+        moving = (limits.goal_velocity > 0.0) & (np.abs(qd) > limits.goal_velocity)
         if m.cartesian:
             e = task_error(self.model, q_goal, q)
             position, orientation, elbow = np.linalg.norm(e[:3]), np.linalg.norm(e[3:6]), abs(e[6])
@@ -275,10 +331,18 @@ class Tracker:
             inside = position <= tol.position and orientation <= tol.orientation and elbow <= tol.elbow
         else:
             error = np.abs(q_goal - q)
-            j = int(np.argmax(error))
-            detail = f"largest joint error {math.degrees(error[j]):.5f} deg on J{j}"
-            inside = bool(np.all(error <= tol.goal))
+            checked = limits.goal_position > 0.0
+            over = checked & (error > limits.goal_position)
+            inside = not np.any(over)
+            if not inside:
+                j = int(np.argmax(np.where(checked, error / np.where(checked, limits.goal_position, 1.0), 0.0)))
+                detail = (f"J{j} position error {math.degrees(error[j]):.5f} deg > "
+                          f"{math.degrees(limits.goal_position[j]):.5f} deg")
+            else:
+                j = int(np.argmax(error))
+                detail = f"largest joint error {math.degrees(error[j]):.5f} deg on J{j}"
         if np.any(moving):
-            j = int(np.argmax(np.abs(qd) - tol.stopped_velocity))
-            detail += f"; J{j} still moving at {math.degrees(qd[j]):.3f} deg/s"
+            j = int(np.argmax(np.where(moving, np.abs(qd) - limits.goal_velocity, -np.inf)))
+            detail += (f"; J{j} still moving at {math.degrees(qd[j]):.3f} deg/s > "
+                       f"{math.degrees(limits.goal_velocity[j]):.3f} deg/s")
         return inside and not np.any(moving), detail

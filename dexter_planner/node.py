@@ -17,7 +17,7 @@ from dexter_model import RobotModel
 from dexter_model.motion_state import ErrorCode, MotionState
 
 from .ik import IKSolver
-from .planning import Plan, plan_cartesian_move, plan_joint_move
+from .planning import Plan, plan_cartesian_move, plan_followed_trajectory, plan_joint_move
 from .settings import PlannerSettings
 
 def _duration(seconds):
@@ -34,7 +34,7 @@ class PlannerNode(Node):
         self.settings = declare_all(self, PlannerSettings, self.model.config)
         self.ik = IKSolver(self.model)
         self.trajectory_pub = self.create_publisher(PlannedTrajectory, topics.PLANNED_TRAJECTORY, topics.RELIABLE)
-        self.status_pub = self.create_publisher(MotionStatus, topics.MOTION_STATUS, topics.RELIABLE)
+        self.status_pub = self.create_publisher(MotionStatus, topics.MOTION_STATUS, topics.STATUS)
         self.create_subscription(MotionRequest, topics.MOTION_REQUEST, self._on_request, topics.RELIABLE)
         self.get_logger().info("Dexter planner up")
 
@@ -61,7 +61,26 @@ class PlannerNode(Node):
             j0 = request.goal_j0 if request.type == MotionRequest.TYPE_CARTESIAN_J0 else None
             return plan_cartesian_move(self.model, self.ik, q_start, pose_msg_to_transform(request.goal_pose),
                                        request.goal_elbow, request.velocity, j0_goal=j0, settings=self.settings)
+        if request.type == MotionRequest.TYPE_TRAJECTORY:
+            return self._plan_trajectory(request.trajectory, q_start)
         return Plan(False, f"unknown request type {request.type}", error_code=ErrorCode.INVALID_GOAL)
+
+    def _plan_trajectory(self, trajectory, q_start):
+        """TYPE_TRAJECTORY: the driver has checked the points and put every joint in the model's order."""
+        if list(trajectory.joint_names) != list(self.model.joint_names):
+            return Plan(False, f"trajectory.joint_names must be {', '.join(self.model.joint_names)} in this order "
+                               f"(got {', '.join(trajectory.joint_names)})", error_code=ErrorCode.INVALID_JOINTS)
+        points = trajectory.points
+        if not points:
+            return Plan(False, "the trajectory has no points", error_code=ErrorCode.INVALID_GOAL)
+        times = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec for p in points])
+        try:
+            Q = np.array([p.positions for p in points], dtype=float)
+            QD = np.array([p.velocities for p in points], dtype=float) if len(points[0].velocities) else None
+            QDD = np.array([p.accelerations for p in points], dtype=float) if len(points[0].accelerations) else None
+        except ValueError as error:
+            return Plan(False, f"ragged trajectory points: {error}", error_code=ErrorCode.INVALID_GOAL)
+        return plan_followed_trajectory(self.model, times, Q, QD, QDD, q_start, self.settings)
 
     def _on_request(self, request):
         # A repeated motion id is the driver re-sending an unanswered request: plan it again.
@@ -75,7 +94,11 @@ class PlannerNode(Node):
         if plan.success:
             msg.message = f"{plan.summary}; planned in {elapsed_ms:.0f} ms"
             msg.duration = plan.duration
-            msg.trajectory.header.stamp = request.stamp
+            # A followed trajectory keeps its start time (0: at once); the others start at the request.
+            is_trajectory = request.type == MotionRequest.TYPE_TRAJECTORY
+            msg.trajectory.header.stamp = request.trajectory.header.stamp if is_trajectory else request.stamp
+            if is_trajectory:
+                msg.tolerances = request.tolerances
             msg.trajectory.joint_names = list(self.model.joint_names)
             msg.trajectory.points = [
                 JointTrajectoryPoint(positions=q.tolist(), velocities=qd.tolist(), accelerations=qdd.tolist(),

@@ -13,11 +13,12 @@ import numpy as np
 
 from dexter_model.motion_state import ErrorCode
 from dexter_model.pose import rotation_error, wrap_angle
+from dexter_model.trajectory import SampledTrajectory
 
 from .cartesian import CartesianLine
 from .settings import PROFILES, PlannerSettings
 from .timing import QUINTIC_PEAK_VELOCITY, scaled_limits, time_scale_factor
-from .trajectory import Quintic, Trapezoidal
+from .trajectory import CubicSpline, Quintic, QuinticHermite, Trapezoidal
 
 @dataclass
 class Plan:
@@ -68,6 +69,13 @@ def _sample_times(duration, period):
     count = int(math.ceil(duration / period - 1e-9))
     times = np.linspace(0.0, duration, count + 1)
     return times
+
+
+def _grid_with_knots(duration, period, knots):
+    """The sample grid of ``duration`` with every knot added (a knot closer than 1 us to a grid time replaces it)."""
+    grid = _sample_times(duration, period)
+    keep = np.abs(grid[:, None] - knots[None, :]).min(axis=1) > 1e-6
+    return np.union1d(grid[keep], knots)
 
 
 def _check_limits(model, positions, velocities, accelerations, vmax, amax):
@@ -235,3 +243,87 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
     summary = (f"Cartesian line of {1000.0 * line.length:.1f} mm, {math.degrees(line.angle):.1f} deg in "
                f"{times[-1]:.3f} s" + (f" (time scaled x{scale:.2f} for the joint limits)" if scale > 1.0 else ""))
     return Plan(True, "", times, Q, QD, QDD, summary=summary, time_scale=scale)
+
+
+def plan_followed_trajectory(model, times, Q, QD=None, QDD=None, q_start=None, settings=None):
+    """A trajectory through given points (a FollowJointTrajectory goal), sampled for the controller.
+
+    Interpolation, as joint_trajectory_controller does it where the points give velocities:
+    accelerations given, quintic Hermite (C2); velocities given, cubic Hermite (C1); positions only,
+    a C2 cubic spline at rest at both ends (joint_trajectory_controller would interpolate linearly,
+    with velocity jumps at every point). A first point after time 0 is reached from ``q_start`` at
+    rest. The spline is sampled at the planner rate with every point among the samples, so the
+    controller's reference passes through each point exactly. Its positions must stay within the
+    joint limits (else refused); where its speed or acceleration between the points exceeds a limit
+    the whole trajectory is played slower (seed 004 kinematic scaling, reported in the summary),
+    never clipped. The points themselves have been checked by the driver.
+
+    Parameters
+    ----------
+    model : dexter_model.RobotModel
+        Robot (limits).
+    times : array_like, shape (k,)
+        ``time_from_start`` of the points, s, strictly increasing, >= 0.
+    Q : array_like, shape (k, n)
+        Positions, rad.
+    QD, QDD : array_like, shape (k, n), optional
+        Velocities (rad/s) and accelerations (rad/s^2).
+    q_start : array_like, optional
+        Measured position, rad: the start when ``times[0] > 0``.
+    settings : PlannerSettings, optional
+        Default: the settings of ``model``'s configuration.
+
+    Returns
+    -------
+    Plan
+    """
+    settings = settings or PlannerSettings.from_config(model.config)
+    times = np.asarray(times, dtype=float)
+    Q = np.atleast_2d(np.asarray(Q, dtype=float))
+    QD = None if QD is None else np.atleast_2d(np.asarray(QD, dtype=float))
+    QDD = None if QDD is None else np.atleast_2d(np.asarray(QDD, dtype=float))
+    prepended = bool(times.size and times[0] > 0.0)
+    if prepended:
+        if q_start is None:
+            return _failure("the first point is after time 0 and no start position is given", ErrorCode.INVALID_GOAL)
+        times = np.concatenate([[0.0], times])
+        Q = np.vstack([np.asarray(q_start, dtype=float), Q])
+        QD = None if QD is None else np.vstack([np.zeros(Q.shape[1]), QD])
+        QDD = None if QDD is None else np.vstack([np.zeros(Q.shape[1]), QDD])
+    if times.size == 1:
+        zeros = np.zeros_like(Q)
+        return Plan(True, "", times, Q.copy(), zeros, zeros.copy(), summary="one point: hold it")
+    try:
+        if QDD is not None:
+            spline, kind = QuinticHermite(times, Q, QD, QDD), "quintic"
+        elif QD is not None:
+            spline, kind = SampledTrajectory(times, Q, QD), "cubic"
+        else:
+            spline, kind = CubicSpline(times, Q), "C2 cubic spline"
+    except ValueError as error:
+        return _failure(f"points cannot be interpolated: {error}", ErrorCode.INVALID_GOAL)
+    samples = _grid_with_knots(spline.duration, settings.sample_period_s, times - times[0])
+    P, PD, PDD = spline.sample_many(samples)
+    P[-1], PD[-1], PDD[-1] = Q[-1], 0.0, 0.0
+    for row in (P.argmin(axis=0), P.argmax(axis=0)):
+        violations = [(j, P[row[j], j]) for j in range(model.n)
+                      if not model.limits.lower[j] <= P[row[j], j] <= model.limits.upper[j]]
+        if violations:
+            j, value = violations[0]
+            segment = int(np.searchsorted(times, samples[row[j]], side="right")) - 1 - int(prepended)
+            between = f"points {segment} and {segment + 1}" if segment >= 0 else "the start and point 0"
+            return _failure(f"the {kind} between {between} takes {model.joint_names[j]} to "
+                            f"{math.degrees(value):.3f} deg, outside its limits [{math.degrees(model.limits.lower[j]):.1f}, "
+                            f"{math.degrees(model.limits.upper[j]):.1f}] deg", ErrorCode.INVALID_GOAL)
+    vmax, amax = model.limits.velocity, model.limits.acceleration
+    scale = time_scale_factor(PD, PDD, vmax, amax)
+    summary = f"{kind} through {len(times)} points in {samples[-1]:.3f} s"
+    if scale > 1.0 + 1e-9:
+        samples, PD, PDD = samples * scale, PD / scale, PDD / (scale * scale)
+        summary += f", time-scaled x{scale:.4f} (the interpolation between the points exceeded a speed or acceleration limit)"
+    else:
+        scale = 1.0
+    reason = _check_limits(model, P, PD, PDD, vmax, amax)
+    if reason:
+        return _failure(reason)
+    return Plan(True, "", samples, P, PD, PDD, summary=summary, time_scale=scale)

@@ -9,6 +9,7 @@ scaling section 7.4):
 - :class:`Trapezoidal` -- synchronised trapezoidal velocity, minimum time.
 - :class:`Cubic` -- cubic point to point with given end velocities.
 - :class:`CubicSpline` -- C2 cubic spline through via points.
+- :class:`QuinticHermite` -- quintic through via points with given velocities and accelerations.
 - :class:`ScaledTrajectory` -- any trajectory slowed down by a factor ``k``.
 
 The time laws they use live in :mod:`dexter_planner.timing`; trajectories
@@ -18,12 +19,12 @@ given by samples (:class:`~dexter_model.trajectory.SampledTrajectory`) in
 
 import numpy as np
 
-from dexter_model.trajectory import (Trajectory, as_limits, as_vector, hermite, knots_and_rows, positive_scalar,
-                                     segment_index)
+from dexter_model.trajectory import (Trajectory, as_limits, as_matrix, as_vector, hermite, knots_and_rows,
+                                     positive_scalar, segment_index)
 
 from .timing import (checked_duration, quintic_law, quintic_min_time, trapezoidal_timing)
 
-__all__ = ["Quintic", "Trapezoidal", "Cubic", "CubicSpline", "ScaledTrajectory"]
+__all__ = ["Quintic", "Trapezoidal", "Cubic", "CubicSpline", "QuinticHermite", "ScaledTrajectory"]
 
 
 def _solve_tridiagonal(sub, diag, sup, rhs):
@@ -290,6 +291,51 @@ class CubicSpline(Trajectory):
         return hermite(ts - t0, self.knots[i + 1] - t0,
                         self.points[i], self.points[i + 1],
                         self.velocities[i], self.velocities[i + 1])
+
+
+class QuinticHermite(Trajectory):
+    """Piecewise quintic through via points with given velocities and accelerations (C2).
+
+    On each interval ``[t_i, t_i + h]`` the quintic matches position, velocity
+    and acceleration at both ends (what joint_trajectory_controller does with
+    such points). In the normalised time ``s = u / h``, with the defects
+    ``D = q1 - q0 - v0 h - a0 h^2 / 2``, ``V = (v1 - v0 - a0 h) h`` and
+    ``A = (a1 - a0) h^2``::
+
+        q(s) = q0 + v0 h s + a0 h^2 s^2 / 2 + c3 s^3 + c4 s^4 + c5 s^5
+        c3 = 10 D - 4 V + A / 2,  c4 = -15 D + 7 V - A,  c5 = 6 D - 3 V + A / 2
+
+    Parameters
+    ----------
+    times : array_like, shape (k,)
+        Strictly increasing knot times [s], k >= 2; trajectory time is measured from ``times[0]``.
+    Q, QD, QDD : array_like, shape (k, n)
+        Positions [rad], velocities [rad/s] and accelerations [rad/s^2] at the knots.
+    """
+
+    def __init__(self, times, Q, QD, QDD):
+        self.knots, self.Q = knots_and_rows(times, Q, "Q")
+        self.QD = as_matrix(QD, "QD", self.Q.shape)
+        self.QDD = as_matrix(QDD, "QDD", self.Q.shape)
+        self.q_start, self.q_goal = self.Q[0].copy(), self.Q[-1].copy()
+        self.duration = float(self.knots[-1])
+
+    def _evaluate(self, ts):
+        i = segment_index(self.knots, ts)
+        h = (self.knots[i + 1] - self.knots[i])[:, None]
+        s = ((ts - self.knots[i])[:, None]) / h
+        q0, v0, a0 = self.Q[i], self.QD[i], self.QDD[i]
+        q1, v1, a1 = self.Q[i + 1], self.QD[i + 1], self.QDD[i + 1]
+        D = q1 - q0 - v0 * h - 0.5 * a0 * h * h
+        V = (v1 - v0 - a0 * h) * h
+        A = (a1 - a0) * h * h
+        c3 = 10.0 * D - 4.0 * V + 0.5 * A
+        c4 = -15.0 * D + 7.0 * V - A
+        c5 = 6.0 * D - 3.0 * V + 0.5 * A
+        q = q0 + s * (v0 * h + s * (0.5 * a0 * h * h + s * (c3 + s * (c4 + s * c5))))
+        qd = (v0 * h + s * (a0 * h * h + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))) / h
+        qdd = (a0 * h * h + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))) / (h * h)
+        return q, qd, qdd
 
 
 class ScaledTrajectory(Trajectory):

@@ -32,4 +32,8 @@ float64 progress                # 0..1 of the planned duration
 float64 time_remaining          # s of planned time left
 float64[] tracking_error        # rad, reference minus measured, J0..J7
 float64 max_tracking_error      # rad, max |tracking_error| seen in this motion so far
+float64[] desired_position      # rad, the reference J0..J7 at this status (empty before tracking starts)
+float64[] desired_velocity      # rad/s, the reference velocity J0..J7
+float64[] actual_position       # rad, the measured position J0..J7 the reference was compared with
+float64[] actual_velocity       # rad/s, the measured velocity J0..J7
 string message                  # human-readable detail
