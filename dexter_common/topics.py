@@ -10,6 +10,9 @@ JOINT_COMMAND = "joint_command"
 MOTION_STATUS = "motion_status"
 DIAGNOSTICS = "/diagnostics"
 CLOCK = "/clock"
+#: The FollowJointTrajectory action, named as MoveIt expects a controller ``arm_controller`` with
+#: ``action_ns: follow_joint_trajectory`` (config/moveit_controllers.yaml).
+FOLLOW_JOINT_TRAJECTORY = "arm_controller/follow_joint_trajectory"
 
 READ_ARM_Q = "read_arm_q"
 READ_ARM_C = "read_arm_c"
@@ -20,5 +23,8 @@ STOP = "stop"
 
 #: The internal topics between driver, planner and controller: every message counts.
 RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+#: motion_status and the action feedback made from it: 50 per second of sim time for a followed trajectory,
+#: hundreds per wall second in fast mode; a reader that stalls for a few tens of ms must not lose one.
+STATUS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 #: Sensor-like streams (joint_states, ee_pose, /clock, /diagnostics): the newest sample matters.
 STREAM_DEPTH = 10

@@ -1,7 +1,8 @@
 """Which ``joint_command`` messages reach the servo core, and what becomes of them.
 
-Commands of the running motion are followed; motion id 0 is a direct servo
-command, accepted only while no motion runs. A command of any other motion
+Commands of the running motion are followed (and those of a motion it
+replaced, until it is accepted); motion id 0 is a direct servo command,
+accepted only while no motion runs. A command of any other motion
 is stale (an old or foreign motion) and ignored. A command the core refuses
 (non-finite, outside the limits) makes the arm hold.
 """
@@ -38,7 +39,7 @@ class CommandGate:
 
     def apply(self, msg):
         """Apply one ``joint_command`` message."""
-        if msg.motion_id == self.book.active_id():
+        if self.book.follows(msg.motion_id):
             if msg.motion_id != 0:
                 self.book.accept(msg.motion_id, "accepted by the controller (its first command arrived)")
             stamp_ns = stamp_to_ns(msg.stamp) - self.epoch_ns

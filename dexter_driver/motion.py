@@ -2,6 +2,11 @@
 
 Policy (documented in the README): a move request while another motion is
 pending or running is refused with "busy"; ``stop`` ends the running motion.
+A followed trajectory (FollowJointTrajectory goal) replaces a running motion
+of its own type instead (:meth:`MotionBook.open_replacing`, the preemption
+joint_trajectory_controller does): the replaced motion ends PREEMPTED at
+once, and its commands are still followed until the new motion is accepted,
+so that the arm keeps tracking while the new trajectory is planned.
 A motion is *pending* from its request until the controller accepts it (or
 the planner rejects it) and *active* until a terminal status arrives. A
 pending request is published again every ``resend_interval``: a node that
@@ -34,6 +39,8 @@ class MotionRecord:
     message: str = ""
     error_code: ErrorCode = ErrorCode.SUCCESSFUL
     progress: float = 0.0
+    #: Ids of the motions this one replaced; their commands are followed while this one is pending.
+    preempts: tuple = ()
     accepted: Future = field(default_factory=Future)
     finished: Future = field(default_factory=Future)
 
@@ -72,6 +79,15 @@ class MotionBook:
         with self._cv:
             return self._current.motion_id if self._current is not None else 0
 
+    def follows(self, motion_id):
+        """True when a command of ``motion_id`` drives the arm: the current motion's (0 = a direct servo command,
+        while no motion runs), or one it replaced while it is still pending."""
+        with self._cv:
+            record = self._current
+            if record is None:
+                return motion_id == 0
+            return motion_id == record.motion_id or (record.state == PENDING and motion_id in record.preempts)
+
     def wait_for_change(self, timeout):
         """Block the calling (loop) thread until the book changes or ``timeout`` s pass."""
         with self._cv:
@@ -100,6 +116,29 @@ class MotionBook:
             self._current = record
             self._cv.notify_all()
             return record
+
+    def open_replacing(self, motion_type, wait, deadline, watchdog_trips, message):
+        """Start a pending motion that replaces a running one of the same type (which ends PREEMPTED).
+
+        Returns
+        -------
+        tuple
+            ``(record, "")``, or ``(None, reason)`` when a motion of another type runs (refused: busy).
+        """
+        with self._cv:
+            old = self._current
+            preempts = ()
+            if old is not None:
+                if old.type != motion_type:
+                    return None, (f"busy: motion {old.motion_id} (a Dexter move) is still running; wait for it to "
+                                  "end or call stop first")
+                preempts = (old.motion_id,) + (old.preempts if old.state == PENDING else ())
+                self._close(old, MotionState.PREEMPTED, message, ErrorCode.PREEMPTED_BY_NEWER)
+            record = MotionRecord(self._next_id, motion_type, wait, deadline, watchdog_trips, preempts=preempts)
+            self._next_id += 1
+            self._current = record
+            self._cv.notify_all()
+            return record, ""
 
     def _accept(self, record, state, message):
         record.state = state
@@ -153,11 +192,11 @@ class MotionBook:
                 return
             self._accept(record, MotionState.ACCEPTED, message)
 
-    def stop(self, message):
-        """End the current motion as stopped; returns its id, or None."""
+    def stop(self, message, motion_id=None):
+        """End the current motion (only if it is ``motion_id``, when given) as stopped; returns its id, or None."""
         with self._cv:
             record = self._current
-            if record is None:
+            if record is None or (motion_id is not None and record.motion_id != motion_id):
                 return None
             self._close(record, MotionState.STOPPED, message, ErrorCode.STOPPED_BY_REQUEST)
             return record.motion_id

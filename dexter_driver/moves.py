@@ -4,7 +4,9 @@ Shared by the move services (and any other front end of the driver): each
 builds a :class:`~dexter_interfaces.msg.MotionRequest` from its request with
 the ``*_goal`` functions, then awaits :meth:`MoveRunner.run`. Policy (README):
 one motion at a time, a move while another is pending or running is refused
-with "busy"; ``stop`` ends the running motion with a controlled stop.
+with "busy"; ``stop`` ends the running motion with a controlled stop. A
+front end that preempts (the FollowJointTrajectory server) passes
+``replaces=True``: its motion replaces a running one of the same type.
 """
 
 import time
@@ -77,6 +79,8 @@ class MoveRunner:
         self.response_timeout = float(response_timeout)
         self.epoch_ns = int(epoch_ns)
         self.request_pub = node.create_publisher(MotionRequest, topics.MOTION_REQUEST, topics.RELIABLE)
+        #: motion id -> callable(MotionStatus) of the front end that waits for that motion.
+        self._listeners = {}
 
     def missing_node(self):
         """Why no motion can run now (planner or controller absent), or ""."""
@@ -87,40 +91,67 @@ class MoveRunner:
             return f"controller not running: nobody subscribes to {ns}/{topics.PLANNED_TRAJECTORY}"
         return ""
 
-    async def run(self, goal, velocity, wait, reason=""):
+    async def run(self, goal, velocity, wait, reason="", replaces=False, on_open=None, on_status=None):
         """Run the move ``goal`` (refused with ``reason`` when not empty); returns its :class:`Outcome`.
 
-        With ``wait`` the outcome is the motion's end; without, its acceptance.
+        With ``wait`` the outcome is the motion's end; without, its acceptance. ``replaces``: a running
+        motion of the same type is preempted instead of refusing with busy. ``on_open(motion_id)`` is called
+        when the motion gets its id, ``on_status(msg)`` with every motion_status of it until it ends.
         """
         if reason:
             return Outcome(False, reason, ErrorCode.INVALID_GOAL)
         missing = self.missing_node()
         if missing:
             return Outcome(False, missing, ErrorCode.NODE_MISSING)
-        busy = self.book.busy_reason()
+        deadline = time.monotonic() + self.response_timeout
+        if replaces:
+            record, busy = self.book.open_replacing(goal.type, wait, deadline, self.core.stats.watchdog_trips,
+                                                    "preempted by a newer goal")
+        else:
+            busy = self.book.busy_reason()
+            record = None if busy else self.book.open(goal.type, wait, deadline, self.core.stats.watchdog_trips)
         if busy:
             return Outcome(False, busy, ErrorCode.BUSY)
         m = self.core.measurement()
         goal.velocity = float(velocity)
         goal.start_position = m.position.tolist()
-        record = self.book.open(goal.type, wait, time.monotonic() + self.response_timeout,
-                                self.core.stats.watchdog_trips)
         goal.motion_id = record.motion_id
-        ns_to_stamp(self.epoch_ns + m.stamp_ns, goal.stamp)
-        record.request, record.sent_at = goal, time.monotonic()
-        self.request_pub.publish(goal)
-        await record.accepted
-        if not record.accepted.result():
-            return Outcome(False, record.message, record.error_code, record.motion_id)
-        if wait:
-            await record.finished
-            return Outcome(record.state == MotionState.SUCCEEDED, record.message, record.error_code,
+        if on_open is not None:
+            on_open(record.motion_id)
+        if on_status is not None:
+            self._listeners[record.motion_id] = on_status
+        try:
+            ns_to_stamp(self.epoch_ns + m.stamp_ns, goal.stamp)
+            record.request, record.sent_at = goal, time.monotonic()
+            self.request_pub.publish(goal)
+            await record.accepted
+            if not record.accepted.result():
+                self._stop_replaced(record)
+                return Outcome(False, record.message, record.error_code, record.motion_id)
+            if wait:
+                await record.finished
+                return Outcome(record.state == MotionState.SUCCEEDED, record.message, record.error_code,
+                               record.motion_id)
+            return Outcome(True, f"motion {record.motion_id} accepted: {record.message}", ErrorCode.SUCCESSFUL,
                            record.motion_id)
-        return Outcome(True, f"motion {record.motion_id} accepted: {record.message}", ErrorCode.SUCCESSFUL,
-                       record.motion_id)
+        finally:
+            self._listeners.pop(record.motion_id, None)
+
+    def _stop_replaced(self, record):
+        """A replacing motion that was not accepted: the controller still tracks the one it replaced, whose
+        commands the driver no longer follows; stop that one in a controlled way instead of letting the watchdog
+        catch it."""
+        if not record.preempts:
+            return
+        self.core.stop()
+        for motion_id in record.preempts:
+            self.request_pub.publish(MotionRequest(type=MotionRequest.TYPE_STOP, motion_id=motion_id))
 
     def on_status(self, msg):
         """A ``motion_status`` message: update the book; a motion that ended makes the core finish or hold."""
+        listener = self._listeners.get(msg.motion_id)
+        if listener is not None:
+            listener(msg)
         record = self.book.update(msg)
         if record is None or not record.state.terminal:
             return
@@ -129,10 +160,15 @@ class MoveRunner:
         elif record.state in (MotionState.ABORTED, MotionState.PREEMPTED):
             self.core.hold()
 
-    def stop(self):
-        """Controlled stop of the arm and end of the motion; returns the stopped motion's id or None."""
+    def stop(self, message="stopped by the stop service; arm holding", motion_id=None):
+        """Controlled stop of the arm and end of the motion; returns the stopped motion's id or None.
+
+        With ``motion_id``, only that motion is stopped (and the arm only stopped if it was running).
+        """
+        if motion_id is not None and self.book.active_id() != motion_id:
+            return None
         self.core.stop()
-        stopped = self.book.stop("stopped by the stop service; arm holding")
+        stopped = self.book.stop(message, motion_id)
         if stopped is not None:
             self.request_pub.publish(MotionRequest(type=MotionRequest.TYPE_STOP, motion_id=stopped))
         return stopped

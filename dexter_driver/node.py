@@ -14,6 +14,7 @@ writes to shared memory every step: a read then never waits for the loop's
 share of the GIL. ``read_server:=node`` serves them from this node instead.
 """
 
+import math
 import sys
 import time
 
@@ -33,6 +34,7 @@ from dexter_model.urdf import build_urdf
 from . import state_share
 from .command_gate import CommandGate
 from .diagnostics import LoopDiagnostics
+from .follow_trajectory import FollowTrajectoryServer
 from .hardware.core import DriverCore
 from .motion import MotionBook
 from .moves import MoveRunner, cartesian_goal, joint_goal
@@ -71,7 +73,7 @@ class DriverNode(Node):
         # The move services await the motion's end: every callback shares a reentrant group so that
         # statuses and commands are still handled while a move is awaited (one executor thread).
         group = ReentrantCallbackGroup()
-        self.create_subscription(MotionStatus, topics.MOTION_STATUS, self.moves.on_status, topics.RELIABLE,
+        self.create_subscription(MotionStatus, topics.MOTION_STATUS, self.moves.on_status, topics.STATUS,
                                  callback_group=group)
         self._share = None
         self.read_supervisor = None
@@ -94,6 +96,9 @@ class DriverNode(Node):
         self.create_service(Trigger, topics.STOP, self._stop, callback_group=group)
         self.create_timer(0.02, self.moves.check_deadlines, callback_group=group)
         self.create_timer(1.0, self._publish_diagnostics, callback_group=group)
+        self.follow_trajectory = FollowTrajectoryServer(self, self.model, self.core, self.moves,
+                                                        math.radians(p.trajectory_start_tolerance_deg),
+                                                        self.epoch_ns, group)
 
         gate = CommandGate(self.core, self.book, self.epoch_ns,
                            lambda text: self.get_logger().warning(text, throttle_duration_sec=1.0))

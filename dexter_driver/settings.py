@@ -53,6 +53,9 @@ class DriverSettings(SettingsBase):
         default=ReadServerKind.PROCESS.value, choices=tuple(k.value for k in ReadServerKind))
     max_catch_up_steps: int = setting("realtime mode: largest backlog of periods caught up after a stall",
                                       default=50, low=1, high=100000)
+    trajectory_start_tolerance_deg: float = setting(
+        "FollowJointTrajectory: largest distance of a first point at time 0 from the measured position, deg",
+        config_key="driver.trajectory_start_tolerance_deg", low=0.0, high=180.0)
 
     @property
     def fast(self):
