@@ -9,7 +9,9 @@ Four measurements, all in this process:
 2. ``ServoLoop.publish_state`` (JointState + PoseStamped + Clock built and
    published, with the fused-kernel FK), which the node runs once every
    ``control_rate_hz / state_rate_hz`` steps: timed per call, with nobody
-   subscribed, after the node's loop thread has been stopped.
+   subscribed, after the node's loop thread has been stopped; and the /tf
+   publication (``TfPublisher.publish``) it adds every ``state_rate_hz /
+   tf_rate_hz`` calls.
 3. The real ``DriverNode`` (rclpy in-process, executor spun in a background
    thread, ``mode:=fast fast_idle_rtf:=-1`` = unpaced): its own counters
    ``loop_cpu_s`` (CPU of the loop thread without the waits) and
@@ -133,6 +135,9 @@ def bench_node(rate, windows, publish_calls, mode="fast"):
             node.loop.publish_state(m)
         result["publish"] = time_calls(lambda: node.loop.publish_state(m), publish_calls)
         result["fk"] = time_calls(lambda: fk(m.values[0]), publish_calls)
+        stamp = node.loop._state_msg.header.stamp
+        result["tf"] = time_calls(lambda: node.tf.publish(stamp, m.values[0]), publish_calls)
+        result["tf_every"] = node.loop.decimation * node.tf.every
     finally:
         if executor is not None:
             executor.shutdown(timeout_sec=2.0)
@@ -200,6 +205,16 @@ def main():
                      f"{c[0] / dec:.1f}"])
     print(table(["rate", "every", "CPU p50 us", "CPU p99 us", "wall p50 us", "of which fk p50 us",
                       "amortised us/cycle"], rows))
+    print("   (publish_state also publishes /tf every few calls; its per-call figures are the p50 of the calls"
+          " without it)")
+    print("\n   TfPublisher.publish (8 link transforms from the measured state, TFMessage), no subscriber, per call")
+    rows = []
+    for rate in rates:
+        res = node_res[rate]
+        c = stats_us(res["tf"][0])
+        rows.append([f"{rate:.0f} Hz", f"1/{res['tf_every']}", f"{c[0]:.1f}", f"{c[1]:.1f}",
+                     f"{c[0] / res['tf_every']:.2f}"])
+    print(table(["rate", "every", "CPU p50 us", "CPU p99 us", "amortised us/cycle"], rows))
 
     print("\n3. Real DriverNode, mode fast, fast_idle_rtf -1 (unpaced): loop.cpu_s / core.steps per 1-s window")
     rows = []

@@ -1,6 +1,6 @@
 """Names and QoS of the suite's topics and services, in one place (relative names live in the arm's namespace)."""
 
-from rclpy.qos import HistoryPolicy, QoSProfile, ReliabilityPolicy
+from rclpy.qos import DurabilityPolicy, HistoryPolicy, QoSProfile, ReliabilityPolicy
 
 JOINT_STATES = "joint_states"
 EE_POSE = "ee_pose"
@@ -10,6 +10,9 @@ JOINT_COMMAND = "joint_command"
 MOTION_STATUS = "motion_status"
 DIAGNOSTICS = "/diagnostics"
 CLOCK = "/clock"
+TF = "/tf"
+TF_STATIC = "/tf_static"
+ROBOT_DESCRIPTION = "robot_description"
 #: The FollowJointTrajectory action, named as MoveIt expects a controller ``arm_controller`` with
 #: ``action_ns: follow_joint_trajectory`` (config/moveit_controllers.yaml).
 FOLLOW_JOINT_TRAJECTORY = "arm_controller/follow_joint_trajectory"
@@ -28,3 +31,8 @@ RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=
 STATUS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 #: Sensor-like streams (joint_states, ee_pose, /clock, /diagnostics): the newest sample matters.
 STREAM_DEPTH = 10
+#: /tf, as tf2's TransformBroadcaster and TransformListener use it.
+TF_QOS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+#: /tf_static and robot_description: the latest message is kept for subscribers that join later.
+LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST,
+                     durability=DurabilityPolicy.TRANSIENT_LOCAL)

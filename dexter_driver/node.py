@@ -42,6 +42,7 @@ from .read_supervisor import ReadServerSupervisor
 from .readings import fill_read_arm_c, fill_read_arm_q
 from .servo_loop import ServoLoop
 from .settings import DriverSettings, ReadServerKind
+from .tf_publisher import TfPublisher, frame_prefix
 
 NODE_NAME = "dexter_driver"
 
@@ -63,7 +64,8 @@ class DriverNode(Node):
         self.p = p
         self.core = DriverCore(self.model, control_rate_hz=p.control_rate_hz, command_timeout=p.command_timeout,
                                payload=p.payload, gravity_compensation=p.gravity_compensation, gui=p.gui)
-        self.declare_parameter("robot_description", build_urdf(self.model, payload=p.payload))
+        urdf = build_urdf(self.model, payload=p.payload)
+        self.declare_parameter("robot_description", urdf)
         # Realtime stamps look like wall time; fast-mode stamps are sim time from 0 (published on /clock).
         self.epoch_ns = 0 if p.fast else time.time_ns()
         self.book = MotionBook()
@@ -99,10 +101,14 @@ class DriverNode(Node):
         self.follow_trajectory = FollowTrajectoryServer(self, self.model, self.core, self.moves,
                                                         math.radians(p.trajectory_start_tolerance_deg),
                                                         self.epoch_ns, group)
+        mount = (p.mount_x_m, p.mount_y_m, float(self.model.config.get("mount_height_mm", 0.0)) / 1000.0,
+                 math.radians(p.mount_yaw_deg))
+        self.tf = TfPublisher(self, self.model, urdf, frame_prefix(p.frame_prefix, self.get_namespace()),
+                              p.world_frame, mount, p.tf_decimation, self.epoch_ns + self.core.measurement().stamp_ns)
 
         gate = CommandGate(self.core, self.book, self.epoch_ns,
                            lambda text: self.get_logger().warning(text, throttle_duration_sec=1.0))
-        self.loop = ServoLoop(self, self.core, self.book, gate, p, self.epoch_ns, self._share)
+        self.loop = ServoLoop(self, self.core, self.book, gate, p, self.epoch_ns, self._share, self.tf)
         self.loop.start()
         self.get_logger().info(
             f"Dexter driver up: mode {p.mode}, {p.control_rate_hz:.0f} Hz servo, "

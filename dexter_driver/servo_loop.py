@@ -3,7 +3,8 @@
 Every control period the loop steps the servo core (physics + PID) and
 writes the encoder reading to the read server's shared memory; every
 ``decimation`` steps it takes the waiting ``joint_command`` messages,
-publishes ``joint_states``, ``ee_pose`` (and ``/clock`` in fast mode) and, in
+publishes ``joint_states``, ``ee_pose`` (and ``/clock`` in fast mode, ``/tf``
+every few states) and, in
 fast mode during a motion, waits for the command answering that state
 (lockstep), so that the closed loop does not depend on the machine's speed.
 
@@ -52,9 +53,11 @@ class ServoLoop:
         Offset added to sim-time stamps (wall time at start in realtime mode, 0 in fast mode), ns.
     share : dexter_driver.state_share.StateWriter or None
         Shared encoder reading for the read-server process.
+    tf : dexter_driver.tf_publisher.TfPublisher or None
+        Publishes /tf from the states (decimated by itself); also names the frame of ee_pose.
     """
 
-    def __init__(self, node, core, book, gate, settings, epoch_ns, share=None):
+    def __init__(self, node, core, book, gate, settings, epoch_ns, share=None, tf=None):
         self.node, self.core, self.book, self.gate, self.settings = node, core, book, gate, settings
         self.epoch_ns = int(epoch_ns)
         self.share = share
@@ -66,7 +69,8 @@ class ServoLoop:
         self.clock_pub = node.create_publisher(Clock, topics.CLOCK, topics.STREAM_DEPTH) if self.fast else None
         self._state_msg = JointState(name=list(core.model.joint_names))
         self._pose_msg = PoseStamped()
-        self._pose_msg.header.frame_id = "base_link"
+        self._pose_msg.header.frame_id = tf.base_frame if tf is not None else "base_link"
+        self.tf = tf
         self._servo_node = rclpy.create_node(SERVO_NODE_NAME, namespace=node.get_namespace(), context=node.context)
         self._command_sub = self._servo_node.create_subscription(JointCommand, topics.JOINT_COMMAND, gate.apply,
                                                                  topics.RELIABLE)
@@ -162,6 +166,8 @@ class ServoLoop:
         self.ee_pose_pub.publish(pose)
         if self.clock_pub is not None:
             self.clock_pub.publish(Clock(clock=stamp))
+        if self.tf is not None:
+            self.tf.maybe_publish(stamp, position)
 
     @property
     def alive(self):

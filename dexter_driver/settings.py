@@ -56,6 +56,16 @@ class DriverSettings(SettingsBase):
     trajectory_start_tolerance_deg: float = setting(
         "FollowJointTrajectory: largest distance of a first point at time 0 from the measured position, deg",
         config_key="driver.trajectory_start_tolerance_deg", low=0.0, high=180.0)
+    tf_rate_hz: float = setting("/tf publish rate, Hz of simulated time (state_rate_hz divided by a whole number)",
+                                config_key="driver.tf_rate_hz", low=1.0, high=1000.0)
+    frame_prefix: str = setting(
+        "prefix of the link frames on /tf: auto = none in /dexter, '<namespace>/' in any other namespace",
+        default="auto")
+    world_frame: str = setting("parent frame of base_link on /tf_static (never prefixed)", default="world")
+    mount_x_m: float = setting("x of base_link in the world frame, m", default=0.0, low=-100.0, high=100.0)
+    mount_y_m: float = setting("y of base_link in the world frame, m", default=0.0, low=-100.0, high=100.0)
+    mount_yaw_deg: float = setting("rotation of base_link about the world z axis, deg", default=0.0, low=-180.0,
+                                   high=180.0)
 
     @property
     def fast(self):
@@ -66,3 +76,8 @@ class DriverSettings(SettingsBase):
     def decimation(self):
         """Control steps per state publication."""
         return max(1, int(round(self.control_rate_hz / self.state_rate_hz)))
+
+    @property
+    def tf_decimation(self):
+        """State publications per /tf publication."""
+        return max(1, int(round(self.state_rate_hz / self.tf_rate_hz)))

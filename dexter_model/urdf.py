@@ -20,6 +20,31 @@ _HOUSING_RGBA = "0.15 0.15 0.18 1"
 _LINK_RGBA = "0.85 0.55 0.15 1"
 _BASE_RGBA = "0.3 0.3 0.35 1"
 _MIN_SEGMENT_M = 1e-6
+#: Names of the root link and of the end-effector link.
+BASE_LINK = "base_link"
+EE_LINK = "ee_link"
+
+
+def link_names(model):
+    """Names of the URDF links, root first: ``base_link``, ``link1`` .. ``link{n}``, ``ee_link``."""
+    return [BASE_LINK] + [f"link{i + 1}" for i in range(model.n)] + [EE_LINK]
+
+
+def joint_origin(model, i):
+    """Origin of joint ``i`` (0-based) in its parent link's frame, 4x4: the fixed part of DH row ``i-1``
+    (the base transform for the first joint) and the joint's zero offset (``Rz(theta_offset)``, or
+    ``Tz(d)`` for a prismatic joint)."""
+    parent_fixed = model.base if i == 0 else dh_fixed_transform(model, i - 1)
+    offset = np.eye(4)
+    offset[:3, :3] = Rotation.from_euler("z", model.theta_offset[i]).as_matrix()
+    if model.prismatic[i]:
+        offset[2, 3] = model.d[i]
+    return parent_fixed @ offset
+
+
+def ee_origin(model):
+    """Origin of ``ee_link`` in the last link's frame, 4x4: DH row n's fixed part times the tool."""
+    return dh_fixed_transform(model, model.n - 1) @ model.tool
 
 
 def dh_fixed_transform(model, i):
@@ -99,14 +124,15 @@ def build_urdf(model, payload=False):
     config = model.config
     links = config["links"]
     limits = model.limits
+    names = link_names(model)
     parts = [f'<?xml version="1.0"?><robot name="{model.name}">']
     base_mass = float(config.get("base_mass_kg", 1.0))
     base_shape = _cylinder_between([0, 0, -0.12], [0, 0, 0.0], 0.12)
     parts.append(
-        f'<link name="base_link">{_inertial(base_mass, np.zeros(3), [0.05, 0.05, 0.05, 0, 0, 0], np.eye(4))}'
+        f'<link name="{names[0]}">{_inertial(base_mass, np.zeros(3), [0.05, 0.05, 0.05, 0, 0, 0], np.eye(4))}'
         f'{_shape(*base_shape, _BASE_RGBA, "base")}</link>'
     )
-    parent, parent_fixed = "base_link", model.base
+    parent = names[0]
     for i in range(model.n):
         link = links[i]
         radius = float(link.get("radius_mm", 40.0)) / 1000.0
@@ -114,20 +140,16 @@ def build_urdf(model, payload=False):
         inertial = _inertial(
             float(link["mass_kg"]), np.asarray(link["com_mm"], dtype=float) / 1000.0, link["inertia_kgm2"], fixed
         )
-        parts.append(f'<link name="link{i + 1}">{inertial}{_link_shapes(model, i, radius)}</link>')
-        offset = np.eye(4)
-        offset[:3, :3] = Rotation.from_euler("z", model.theta_offset[i]).as_matrix()
-        if model.prismatic[i]:
-            offset[2, 3] = model.d[i]
+        parts.append(f'<link name="{names[i + 1]}">{inertial}{_link_shapes(model, i, radius)}</link>')
         kind = "prismatic" if model.prismatic[i] else "revolute"
         parts.append(
-            f'<joint name="{model.joint_names[i]}" type="{kind}"><parent link="{parent}"/><child link="link{i + 1}"/>'
-            f'{_origin(parent_fixed @ offset)}<axis xyz="0 0 1"/>'
+            f'<joint name="{model.joint_names[i]}" type="{kind}"><parent link="{parent}"/><child link="{names[i + 1]}"/>'
+            f'{_origin(joint_origin(model, i))}<axis xyz="0 0 1"/>'
             f'<limit lower="{limits.lower[i]:.9g}" upper="{limits.upper[i]:.9g}" '
             f'effort="{limits.effort[i]:.9g}" velocity="{limits.velocity[i]:.9g}"/>'
             f'<dynamics damping="0" friction="0"/></joint>'
         )
-        parent, parent_fixed = f"link{i + 1}", fixed
+        parent = names[i + 1]
     ee_inertial = ""
     if payload:
         spec = config["payload"]
@@ -143,10 +165,10 @@ def build_urdf(model, payload=False):
     else:
         # A massless link is welded to its parent by PyBullet; give it a token mass.
         ee_inertial = _inertial(1e-4, np.zeros(3), [1e-8, 1e-8, 1e-8, 0, 0, 0], np.eye(4))
-    parts.append(f'<link name="ee_link">{ee_inertial}</link>')
+    parts.append(f'<link name="{names[-1]}">{ee_inertial}</link>')
     parts.append(
-        f'<joint name="ee_fixed" type="fixed"><parent link="{parent}"/><child link="ee_link"/>'
-        f"{_origin(parent_fixed @ model.tool)}</joint>"
+        f'<joint name="ee_fixed" type="fixed"><parent link="{parent}"/><child link="{names[-1]}"/>'
+        f"{_origin(ee_origin(model))}</joint>"
     )
     parts.append("</robot>")
     return "\n".join(parts)
