@@ -13,6 +13,8 @@ from dataclasses import dataclass, field
 import numpy as np
 
 ACTION = "/dexter/arm_controller/follow_joint_trajectory"
+#: GoalStatus values of a goal that has ended (SUCCEEDED, CANCELED, ABORTED).
+TERMINAL = (4, 5, 6)
 
 
 def duration_msg(seconds):
@@ -62,6 +64,7 @@ class GoalRun:
     accepted_at: float = None
     result_at: float = None
     handle: object = None
+    request_result: object = None
     done: threading.Event = field(default_factory=threading.Event)
     accepted_event: threading.Event = field(default_factory=threading.Event)
 
@@ -74,8 +77,18 @@ class GoalRun:
         return 1000.0 * (self.result_at - self.sent_at)
 
     def wait(self, timeout=120.0):
-        if not self.done.wait(timeout):
-            raise TimeoutError(f"no result of the FollowJointTrajectory goal within {timeout} s")
+        """Wait for the result. A result request sent while the server had not yet matched this client's
+        response reader is lost (DDS): once the goal's status says it ended, ask again every 2 s."""
+        deadline = time.monotonic() + timeout
+        asked_again = time.monotonic()
+        while not self.done.wait(0.25):
+            now = time.monotonic()
+            if now > deadline:
+                raise TimeoutError(f"no result of the FollowJointTrajectory goal within {timeout} s")
+            handle = self.handle
+            if handle is not None and handle.accepted and handle.status in TERMINAL and now > asked_again + 2.0:
+                asked_again = now
+                self.request_result()
         return self
 
     def feedback_stamps(self):
@@ -83,7 +96,11 @@ class GoalRun:
 
 
 class TrajectoryClient:
-    """An ActionClient on the client node (spun by its own thread, see ros_harness.RosClient)."""
+    """An ActionClient on the client node (spun by its own thread, see ros_harness.RosClient).
+
+    It lives as long as that node (destroyed with it, after its executor has stopped: destroying an
+    action client while the executor waits on it makes rclpy fail).
+    """
 
     def __init__(self, client, action=ACTION):
         from control_msgs.action import FollowJointTrajectory
@@ -110,15 +127,18 @@ class TrajectoryClient:
 
         def on_result(future):
             wrapped = future.result()
+            if run.done.is_set():
+                return
             run.status, run.result, run.result_at = wrapped.status, wrapped.result, time.monotonic()
             run.done.set()
 
         def on_goal(future):
             handle = future.result()
             run.accepted, run.accepted_at, run.handle = handle.accepted, time.monotonic(), handle
+            run.request_result = lambda: handle.get_result_async().add_done_callback(on_result)
             run.accepted_event.set()
             if handle.accepted:
-                handle.get_result_async().add_done_callback(on_result)
+                run.request_result()
             else:
                 run.done.set()
 
@@ -141,6 +161,3 @@ class TrajectoryClient:
         if not done.wait(timeout):
             raise TimeoutError("no answer to the cancel request")
         return box["response"]
-
-    def destroy(self):
-        self.client.destroy()

@@ -38,12 +38,21 @@ def suite(ros):
     assert set(codes.values()) == {0}, s.output()
 
 
+@pytest.fixture(scope="module")
+def action_client(suite, ros):
+    """One action client for the module: a fresh one's first requests may cross its own discovery."""
+    from ros_harness import RosClient
+
+    node = RosClient("fjt_action_client")
+    wait_ready(node)
+    yield TrajectoryClient(node)
+    node.close()
+
+
 @pytest.fixture
-def fjt(suite, client):
+def fjt(action_client, client):
     wait_ready(client)
-    trajectory_client = TrajectoryClient(client)
-    yield trajectory_client
-    trajectory_client.destroy()
+    return action_client
 
 
 def status_log(client):
@@ -280,4 +289,28 @@ def test_the_stop_service_ends_a_goal(fjt, client):
     run.wait()
     assert run.status == GoalStatus.STATUS_ABORTED
     assert run.result.error_code == MotionStatus.STOPPED_BY_REQUEST and "stop service" in run.result.error_string
+    go_home(client)
+
+
+def test_a_preempting_goal_the_planner_refuses_stops_the_arm_in_a_controlled_way(fjt, client):
+    states = client.collect(JointState, "/dexter/joint_states")
+    q0 = measured(client)
+    first = fjt.send(fjt.goal(moveit_style_trajectory(NAMES, q0, q0 + 3 * OFFSET, 4.0)))
+    wait_until(lambda: len(first.feedback) > 40, 60, what="the first goal under way")
+    # Valid points, but the cubic through them leaves J7's limit after the first one: the planner refuses.
+    edge = MODEL.home.copy()
+    edge[7] = MODEL.limits.upper[7]
+    up = np.zeros(8)
+    up[7] = 0.5
+    second = fjt.send(fjt.goal(JointTrajectory(joint_names=NAMES, points=[
+        _point(edge, 2.0, up), _point(MODEL.home, 4.0, np.zeros(8))]))).wait()
+    assert first.wait().result.error_code == Result.INVALID_GOAL and "preempted" in first.result.error_string
+    assert second.status == GoalStatus.STATUS_ABORTED and second.result.error_code == Result.INVALID_GOAL
+    assert "between points 0 and 1 takes J7 to" in second.result.error_string
+    stopped_at = stamp_s(states[-1])
+    wait_until(lambda: stamp_s(states[-1]) > stopped_at + 2.0, 60, what="2 s of sim time")
+    positions = np.array([m.position for m in states])
+    assert np.degrees(np.abs(np.diff(positions, axis=0))).max() < 0.3  # no jump
+    late = np.array([m.position for m in states if stamp_s(m) > stopped_at + 1.0])
+    assert np.degrees(np.ptp(late, axis=0)).max() < 0.01  # at rest and holding
     go_home(client)

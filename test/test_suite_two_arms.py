@@ -81,7 +81,6 @@ def test_two_namespaced_arms_move_at_once_without_disturbing_each_other(arms, cl
     right_run = fjt.send(fjt.goal(moveit_style_trajectory(MODEL.joint_names, q_right, right_goal, 2.0)))
     mover.join(120)
     right_run.wait()
-    fjt.destroy()
     assert answers["left"].success, answers["left"].message
     assert right_run.status == GoalStatus.STATUS_SUCCEEDED, right_run.result.error_string
     np.testing.assert_allclose(client.call(ReadArmQ, "/dexter_left/read_arm_q").q, left_goal, atol=0.01)
