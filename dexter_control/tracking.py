@@ -315,8 +315,8 @@ class Tracker:
             if np.any(over):
                 j = int(np.argmax(over))
                 kind = "tracking error" if unit == "deg" else "velocity error"
-                return (f"J{j} {kind} {math.degrees(errors[j]):.3f} {unit} > "
-                        f"{math.degrees(tolerance[j]):.3f} {unit}")
+                return (f"J{j} {kind} {math.degrees(errors[j]):.4g} {unit} > "
+                        f"{math.degrees(tolerance[j]):.4g} {unit}")
         return ""
 
     def _goal_reached(self, m, q_goal, q, qd):
@@ -336,13 +336,13 @@ class Tracker:
             inside = not np.any(over)
             if not inside:
                 j = int(np.argmax(np.where(checked, error / np.where(checked, limits.goal_position, 1.0), 0.0)))
-                detail = (f"J{j} position error {math.degrees(error[j]):.5f} deg > "
-                          f"{math.degrees(limits.goal_position[j]):.5f} deg")
+                detail = (f"J{j} position error {math.degrees(error[j]):.4g} deg > "
+                          f"{math.degrees(limits.goal_position[j]):.4g} deg")
             else:
                 j = int(np.argmax(error))
                 detail = f"largest joint error {math.degrees(error[j]):.5f} deg on J{j}"
         if np.any(moving):
             j = int(np.argmax(np.where(moving, np.abs(qd) - limits.goal_velocity, -np.inf)))
-            detail += (f"; J{j} still moving at {math.degrees(qd[j]):.3f} deg/s > "
-                       f"{math.degrees(limits.goal_velocity[j]):.3f} deg/s")
+            detail += (f"; J{j} still moving at {math.degrees(qd[j]):.4g} deg/s > "
+                       f"{math.degrees(limits.goal_velocity[j]):.4g} deg/s")
         return inside and not np.any(moving), detail

@@ -117,7 +117,7 @@ def test_a_tight_path_tolerance_aborts_naming_the_joint(fjt, client):
                             path_tolerance=joint_tolerances(["J0"], position=1e-5))).wait()
     assert run.status == GoalStatus.STATUS_ABORTED
     assert run.result.error_code == Result.PATH_TOLERANCE_VIOLATED
-    assert "J0 tracking error" in run.result.error_string and "> 0.001 deg" in run.result.error_string
+    assert "J0 tracking error" in run.result.error_string and "> 0.000573 deg" in run.result.error_string
     go_home(client)
 
 
@@ -131,7 +131,7 @@ def test_an_unreachable_goal_tolerance_aborts_after_the_goal_time(fjt, client):
     assert run.status == GoalStatus.STATUS_ABORTED
     assert run.result.error_code == Result.GOAL_TOLERANCE_VIOLATED
     assert "0.300 s after the trajectory's end" in run.result.error_string
-    assert "J2 position error" in run.result.error_string
+    assert "J2 position error" in run.result.error_string and "> 5.73e-08 deg" in run.result.error_string
     aborted = ended(statuses, MotionStatus.ABORTED)
     assert aborted.error_code == MotionStatus.GOAL_TOLERANCE_VIOLATED
     first = [s for s in statuses if s.motion_id == aborted.motion_id and s.state == MotionStatus.EXECUTING][0]
