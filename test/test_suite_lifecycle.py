@@ -32,6 +32,40 @@ def run_fresh_move():
         suite.stop()
 
 
+def run_fresh_goal():
+    """The same with a FollowJointTrajectory goal (20 points, MoveIt style) instead of a service move."""
+    from action_msgs.msg import GoalStatus
+
+    from dexter_interfaces.srv import ReadArmQ
+    from dexter_model import RobotModel
+    from fjt_client import TrajectoryClient, moveit_style_trajectory
+    from ros_harness import RosClient
+
+    model = RobotModel.from_yaml("dexter")
+    suite = Suite(driver_params={"fast_idle_rtf": 0.0})
+    client = RosClient("determinism_goal_client")
+    try:
+        states = client.collect(JointState, "/dexter/joint_states")
+        wait_ready(client)
+        action = TrajectoryClient(client)
+        q0 = np.radians(client.call(ReadArmQ, "/dexter/read_arm_q").q)
+        q1 = q0 + np.radians([10.0, -5.0, 8.0, 4.0, 6.0, -5.0, -7.0, 4.0])
+        run = action.send(action.goal(moveit_style_trajectory(model.joint_names, q0, q1, 2.0))).wait()
+        assert run.status == GoalStatus.STATUS_SUCCEEDED, run.result.error_string
+        end = stamp_s(run.feedback[-1])
+        return [(m.header.stamp.sec, m.header.stamp.nanosec, tuple(m.position)) for m in states if stamp_s(m) <= end]
+    finally:
+        client.close()
+        suite.stop()
+
+
+def test_the_same_trajectory_goal_from_a_fresh_start_gives_bit_identical_joint_states(ros):
+    first = run_fresh_goal()
+    second = run_fresh_goal()
+    assert len(first) > 400
+    assert first == second
+
+
 def test_the_same_move_from_a_fresh_start_gives_bit_identical_joint_states(ros):
     first = run_fresh_move()
     second = run_fresh_move()
