@@ -13,6 +13,7 @@ import os
 import random
 import shutil
 import subprocess
+import time
 
 IP = shutil.which("ip") or "/usr/sbin/ip"
 
@@ -60,10 +61,25 @@ class NetnsPair:
                 _run("-n", ns, "addr", "add", f"{address}/30", "dev", dev)
                 _run("-n", ns, "link", "set", "lo", "up")
                 _run("-n", ns, "link", "set", dev, "up")
+            self._wait_until_running()
         except BaseException:
             self.remove()
             raise
         return self
+
+    def _wait_until_running(self, timeout=10.0):
+        """Wait for both veth ends to be operationally up. The kernel reports a carrier change up to a
+        second late (link watch); a DDS participant created before that sees only loopback and announces
+        127.0.0.1, which the other host cannot reach."""
+        deadline = time.monotonic() + timeout
+        while True:
+            states = [json.loads(_run("-n", ns, "-j", "link", "show", "dev", dev).stdout)[0]["operstate"]
+                      for ns, dev in ((self.a, self.veth_a), (self.b, self.veth_b))]
+            if states == ["UP", "UP"]:
+                return
+            if time.monotonic() > deadline:
+                raise TimeoutError(f"veth pair not up after {timeout} s (operstate {states})")
+            time.sleep(0.05)
 
     def exec_checked(self, ns, *command):
         return subprocess.run([IP, "netns", "exec", ns, *command], capture_output=True, text=True, timeout=30,
