@@ -46,13 +46,16 @@ def run_fresh_goal():
     client = RosClient("determinism_goal_client")
     try:
         states = client.collect(JointState, "/dexter/joint_states")
+        statuses = client.collect(MotionStatus, "/dexter/motion_status")
         wait_ready(client)
         action = TrajectoryClient(client)
         q0 = np.radians(client.call(ReadArmQ, "/dexter/read_arm_q").q)
         q1 = q0 + np.radians([10.0, -5.0, 8.0, 4.0, 6.0, -5.0, -7.0, 4.0])
         run = action.send(action.goal(moveit_style_trajectory(model.joint_names, q0, q1, 2.0))).wait()
         assert run.status == GoalStatus.STATUS_SUCCEEDED, run.result.error_string
-        end = stamp_s(run.feedback[-1])
+        # (not the last feedback: a result can overtake the feedback still on its way, which is then dropped)
+        wait_until(lambda: any(s.state == MotionStatus.SUCCEEDED for s in statuses), 30, what="status")
+        end = [stamp_s(s) for s in statuses if s.state == MotionStatus.SUCCEEDED][0]
         return [(m.header.stamp.sec, m.header.stamp.nanosec, tuple(m.position)) for m in states if stamp_s(m) <= end]
     finally:
         client.close()
