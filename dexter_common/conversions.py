@@ -46,7 +46,8 @@ def float_array(values):
 
 
 def tolerances_to_msg(requested, msg):
-    """Fill a dexter_interfaces/TrajectoryTolerances from a :class:`~dexter_model.trajectory_goal.RequestedTolerances`."""
+    """Fill a dexter_interfaces/TrajectoryTolerances from a
+    :class:`~dexter_model.trajectory_goal.RequestedTolerances`; returns it."""
     msg.path_position = float_array(requested.path_position)
     msg.path_velocity = float_array(requested.path_velocity)
     msg.goal_position = float_array(requested.goal_position)

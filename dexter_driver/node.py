@@ -104,7 +104,8 @@ class DriverNode(Node):
         mount = (p.mount_x_m, p.mount_y_m, float(self.model.config.get("mount_height_mm", 0.0)) / 1000.0,
                  math.radians(p.mount_yaw_deg))
         self.tf = TfPublisher(self, self.model, urdf, frame_prefix(p.frame_prefix, self.get_namespace()),
-                              p.world_frame, mount, p.tf_decimation, self.epoch_ns + self.core.measurement().stamp_ns)
+                              p.world_frame, mount, p.tf_decimation,
+                              self.epoch_ns + self.core.measurement().stamp_ns)
 
         gate = CommandGate(self.core, self.book, self.epoch_ns,
                            lambda text: self.get_logger().warning(text, throttle_duration_sec=1.0))

@@ -143,7 +143,8 @@ def build_urdf(model, payload=False):
         parts.append(f'<link name="{names[i + 1]}">{inertial}{_link_shapes(model, i, radius)}</link>')
         kind = "prismatic" if model.prismatic[i] else "revolute"
         parts.append(
-            f'<joint name="{model.joint_names[i]}" type="{kind}"><parent link="{parent}"/><child link="{names[i + 1]}"/>'
+            f'<joint name="{model.joint_names[i]}" type="{kind}"><parent link="{parent}"/>'
+            f'<child link="{names[i + 1]}"/>'
             f'{_origin(joint_origin(model, i))}<axis xyz="0 0 1"/>'
             f'<limit lower="{limits.lower[i]:.9g}" upper="{limits.upper[i]:.9g}" '
             f'effort="{limits.effort[i]:.9g}" velocity="{limits.velocity[i]:.9g}"/>'

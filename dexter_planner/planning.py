@@ -312,15 +312,17 @@ def plan_followed_trajectory(model, times, Q, QD=None, QDD=None, q_start=None, s
             j, value = violations[0]
             segment = int(np.searchsorted(times, samples[row[j]], side="right")) - 1 - int(prepended)
             between = f"points {segment} and {segment + 1}" if segment >= 0 else "the start and point 0"
+            lower, upper = np.degrees(model.limits.lower[j]), np.degrees(model.limits.upper[j])
             return _failure(f"the {kind} between {between} takes {model.joint_names[j]} to "
-                            f"{math.degrees(value):.3f} deg, outside its limits [{math.degrees(model.limits.lower[j]):.1f}, "
-                            f"{math.degrees(model.limits.upper[j]):.1f}] deg", ErrorCode.INVALID_GOAL)
+                            f"{math.degrees(value):.3f} deg, outside its limits [{lower:.1f}, {upper:.1f}] deg",
+                            ErrorCode.INVALID_GOAL)
     vmax, amax = model.limits.velocity, model.limits.acceleration
     scale = time_scale_factor(PD, PDD, vmax, amax)
     summary = f"{kind} through {len(times)} points in {samples[-1]:.3f} s"
     if scale > 1.0 + 1e-9:
         samples, PD, PDD = samples * scale, PD / scale, PDD / (scale * scale)
-        summary += f", time-scaled x{scale:.4f} (the interpolation between the points exceeded a speed or acceleration limit)"
+        summary += (f", time-scaled x{scale:.4f} (the interpolation between the points exceeded a speed or "
+                    "acceleration limit)")
     else:
         scale = 1.0
     reason = _check_limits(model, P, PD, PDD, vmax, amax)
