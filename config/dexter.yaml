@@ -163,6 +163,8 @@ driver:
   control_rate_hz: 1000.0          # physics step + PID, Hz (up to 3000)
   state_rate_hz: 250.0             # joint_states / ee_pose publish rate, Hz (of sim time)
   command_timeout_s: 0.02          # sim s past the last reference before holding
+  tf_rate_hz: 50.0                 # /tf of the link frames, Hz of sim time (state_rate_hz / a whole number)
+  trajectory_start_tolerance_deg: 1.0  # FollowJointTrajectory: first point at time 0 this close to the measured state, deg
   velocity_filter_cutoff_hz: 150.0 # encoder velocity low-pass, Hz
   # With the payload on, every gain of a joint is multiplied by this factor:
   # the ratio of its inertia at home with and without the 2 kg payload, which
@@ -203,6 +205,7 @@ controller:
   cartesian_goal_deg: 0.005       # ... of the measured orientation, deg
   elbow_goal_deg: 0.05            # ... of the measured elbow angle, deg
   status_period_s: 0.1            # EXECUTING reports on motion_status, s of sim time
+  feedback_period_s: 0.02         # ... of followed trajectories: the FollowJointTrajectory feedback, s (50 Hz)
   constraints:
     J0: {goal_deg: 0.002, trajectory_deg: 2.0, stopped_velocity_deg_s: 0.5}
     J1: {goal_deg: 0.002, trajectory_deg: 2.0, stopped_velocity_deg_s: 0.5}

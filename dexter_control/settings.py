@@ -28,8 +28,11 @@ class ControllerSettings(SettingsBase):
         "from the encoders and the stiffness model under gravity (and the payload when known), and pre-deflect "
         "the encoder references so that the true links, not only the encoders, reach the goal; off: the encoders "
         "reach it, as the Dexter's own controller does", default=False)
-    status_period: float = setting("spacing of EXECUTING reports, s of sim time",
+    status_period: float = setting("spacing of EXECUTING reports of the Dexter moves, s of sim time",
                                    config_key="controller.status_period_s", low=0.001, high=10.0)
+    feedback_period: float = setting(
+        "spacing of EXECUTING reports of followed trajectories (FollowJointTrajectory feedback), s of sim time",
+        config_key="controller.feedback_period_s", low=0.001, high=1.0)
 
     @property
     def period(self):

@@ -3,8 +3,9 @@
 Anyone on the DDS domain can publish ``joint_command``. A command is applied
 only when it could have come from the controller answering this driver:
 
-- it belongs to the running motion (motion id 0, a direct servo command, only
-  with ``allow_direct_commands`` and while no motion runs);
+- it belongs to the running motion, or to one a followed trajectory replaced until the new one
+  is accepted (motion id 0, a direct servo command, only with ``allow_direct_commands`` and while
+  no motion runs);
 - its stamp is the stamp of a state this driver has published, newer than the
   newest command applied (no replay, no command from the future);
 - the first sample of a motion's command lies within ``max_command_jump`` of the measured position
@@ -77,7 +78,7 @@ class CommandGate:
         # final status has been handled: it is still that motion's.
         final_hold = (msg.mode == JointCommand.MODE_HOLD and active == 0 and msg.motion_id != 0
                       and msg.motion_id == self.book.last_closed_id() and msg.motion_id != self.last_final_hold)
-        if msg.motion_id != active and not final_hold:
+        if not self.book.follows(msg.motion_id) and not final_hold:
             self._drop(DropReason.NOT_THE_RUNNING_MOTION, f"motion {msg.motion_id}, running {active}")
             return False
         if msg.motion_id == 0 and not self.allow_direct_commands:

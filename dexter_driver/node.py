@@ -36,6 +36,7 @@ from .move_action import MoveArmServer
 from . import state_share
 from .command_gate import CommandGate
 from .diagnostics import LoopDiagnostics
+from .follow_trajectory import FollowTrajectoryServer
 from .hardware.core import DriverCore
 from .motion import MotionBook
 from .moves import MoveRunner, cartesian_goal, joint_goal
@@ -43,6 +44,7 @@ from .read_supervisor import ReadServerSupervisor
 from .readings import fill_read_arm_c, fill_read_arm_q
 from .servo_loop import ServoLoop
 from .settings import DriverSettings, ReadServerKind
+from .tf_publisher import TfPublisher, frame_prefix
 
 NODE_NAME = "dexter_driver"
 
@@ -65,7 +67,8 @@ class DriverNode(Node):
         self.core = DriverCore(self.model, control_rate_hz=p.control_rate_hz, command_timeout=p.command_timeout,
                                payload=p.payload, gravity_compensation=p.gravity_compensation, gui=p.gui,
                                brake_after=p.brake_after, transmission=p.transmission)
-        self.declare_parameter("robot_description", build_urdf(self.model, payload=p.payload))
+        urdf = build_urdf(self.model, payload=p.payload)
+        self.declare_parameter("robot_description", urdf)
         # Realtime stamps look like wall time; fast-mode stamps are sim time from 0 (published on /clock).
         self.epoch_ns = 0 if p.fast else time.time_ns()
         self.book = MotionBook()
@@ -76,7 +79,7 @@ class DriverNode(Node):
         # The move services await the motion's end: every callback shares a reentrant group so that
         # statuses and commands are still handled while a move is awaited (one executor thread).
         group = ReentrantCallbackGroup()
-        self.create_subscription(MotionStatus, topics.MOTION_STATUS, self.moves.on_status, topics.RELIABLE,
+        self.create_subscription(MotionStatus, topics.MOTION_STATUS, self.moves.on_status, topics.STATUS,
                                  callback_group=group)
         self._share = None
         self.read_supervisor = None
@@ -108,11 +111,19 @@ class DriverNode(Node):
                                          measurement=self.core.measurement)
         self.create_timer(0.02, self.moves.check_deadlines, callback_group=group)
         self.create_timer(1.0, self._publish_diagnostics, callback_group=group)
+        self.follow_trajectory = FollowTrajectoryServer(self, self.model, self.core, self.moves,
+                                                        math.radians(p.trajectory_start_tolerance_deg),
+                                                        self.epoch_ns, group)
+        mount = (p.mount_x_m, p.mount_y_m, float(self.model.config.get("mount_height_mm", 0.0)) / 1000.0,
+                 math.radians(p.mount_yaw_deg))
+        self.tf = TfPublisher(self, self.model, urdf, frame_prefix(p.frame_prefix, self.get_namespace()),
+                              p.world_frame, mount, p.tf_decimation,
+                              self.epoch_ns + self.core.measurement().stamp_ns)
 
         gate = CommandGate(self.core, self.book, self.epoch_ns, self.drops, p.allow_direct_commands,
                            math.radians(p.max_command_jump_deg),
                            lambda text: self.get_logger().warning(text, throttle_duration_sec=1.0))
-        self.loop = ServoLoop(self, self.core, self.book, gate, p, self.epoch_ns, self._share)
+        self.loop = ServoLoop(self, self.core, self.book, gate, p, self.epoch_ns, self._share, self.tf)
         self.loop.start()
         self.get_logger().info(
             f"Dexter driver up: mode {p.mode}, {p.control_rate_hz:.0f} Hz servo, "

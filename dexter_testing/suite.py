@@ -72,6 +72,18 @@ class Suite:
         return {name: node.stop() for name, node in self.nodes.items()}
 
 
+def wait_ready(client, controller=True, timeout=30.0):
+    """Until the driver answers a read and the planner (and the controller) subscribe, for a suite started
+    elsewhere (:meth:`Suite.wait_ready` for one of this module)."""
+    from dexter_interfaces.srv import ReadArmQ
+
+    client.call_until_answered(ReadArmQ, f"{NAMESPACE}/read_arm_q", timeout=timeout)
+    wait_until(lambda: client.node.count_subscribers(f"{NAMESPACE}/motion_request") > 0, timeout, what="planner")
+    if controller:
+        wait_until(lambda: client.node.count_subscribers(f"{NAMESPACE}/planned_trajectory") > 0, timeout,
+                   what="controller")
+
+
 def move_arm_q(client, q_deg, velocity=1.0, wait=True, discovery_timeout=10.0, timeout=120.0):
     """``move_arm_q``; while the driver has not yet discovered the planner or controller, ask again.
 

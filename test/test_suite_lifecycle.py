@@ -21,6 +21,48 @@ def read_q(client):
     return np.array(client.call(ReadArmQ, "/dexter/read_arm_q").q)
 
 
+def run_fresh_goal():
+    """The same with a FollowJointTrajectory goal (20 points, MoveIt style) instead of a service move."""
+    from action_msgs.msg import GoalStatus
+
+    from dexter_interfaces.srv import ReadArmQ
+    from dexter_model import RobotModel
+    from fjt_client import TrajectoryClient, moveit_style_trajectory
+    from dexter_testing.client import RosClient
+
+    model = RobotModel.from_yaml("dexter")
+    suite = Suite(driver_params={"fast_idle_rtf": 0.0})
+    client = RosClient("determinism_goal_client")
+    try:
+        states = client.collect(JointState, "/dexter/joint_states")
+        statuses = client.collect(MotionStatus, "/dexter/motion_status")
+        suite.wait_ready(client)
+        action = TrajectoryClient(client)
+        q0 = np.radians(client.call(ReadArmQ, "/dexter/read_arm_q").q)
+        q1 = q0 + np.radians([10.0, -5.0, 8.0, 4.0, 6.0, -5.0, -7.0, 4.0])
+        run = action.send(action.goal(moveit_style_trajectory(model.joint_names, q0, q1, 2.0))).wait()
+        assert run.status == GoalStatus.STATUS_SUCCEEDED, run.result.error_string
+        # (not the last feedback: a result can overtake the feedback still on its way, which is then dropped)
+        wait_until(lambda: any(s.state == MotionStatus.SUCCEEDED for s in statuses), 30, what="status")
+        end = [stamp_s(s) for s in statuses if s.state == MotionStatus.SUCCEEDED][0]
+        wait_until(lambda: states and stamp_s(states[-1]) >= end, 30, what="the states up to the status")
+        observed = {(m.header.stamp.sec, m.header.stamp.nanosec): tuple(m.position) for m in states
+                    if stamp_s(m) <= end}
+        return observed, end
+    finally:
+        client.close()
+        suite.stop()
+
+
+def test_the_same_trajectory_goal_from_a_fresh_start_gives_bit_identical_joint_states(ros):
+    (first, first_end), (second, second_end) = run_fresh_goal(), run_fresh_goal()
+    assert first_end == second_end  # completed at the same state
+    common = first.keys() & second.keys()
+    # An observer sharing two cores with the suite may miss a few states; every one both saw is identical.
+    assert len(common) > 400 and len(common) >= 0.9 * max(len(first), len(second))
+    assert all(first[k] == second[k] for k in common)
+
+
 def test_missing_controller_is_named_and_nothing_moves(ros, client):
     suite = Suite(controller=False, driver_params={"fast_idle_rtf": 2.0})
     try:
