@@ -31,7 +31,7 @@ def run_fresh_goal():
     from dexter_testing.client import RosClient
 
     model = RobotModel.from_yaml("dexter")
-    suite = Suite(driver_params={"fast_idle_rtf": 0.0})
+    suite = Suite(driver_params={"fast_idle_rtf": 0.0, "lockstep_timeout": 10.0})
     client = RosClient("determinism_goal_client")
     try:
         states = client.collect(JointState, "/dexter/joint_states")

@@ -26,7 +26,9 @@ def cartesian(q):
 
 def run_sequence():
     """A fresh suite, four waited-for moves (q, c, c7, q); every joint state received, keyed by stamp."""
-    suite = Suite(driver_params={"fast_idle_rtf": 0.0})
+    # A long lockstep budget: on a loaded machine a state's command may come later than the default 0.5 s
+    # of wall time, and the driver would step on without it; the promise is for commands that come.
+    suite = Suite(driver_params={"fast_idle_rtf": 0.0, "lockstep_timeout": 10.0})
     client = RosClient("replay_client")
     try:
         states = client.collect(JointState, "/dexter/joint_states", depth=100000)
