@@ -261,4 +261,30 @@ def run_move(setup, move, settle_s=0.5, max_extra_s=None):
                  settle_q_encoder=np.array(settle_enc))
 
 
-__all__ = ["Setup", "MovePlan", "Trace", "make_setup", "plan_joint", "plan_cartesian", "run_move"]
+
+def run_tracker(core, tracker, max_steps=20000, decimation=4):
+    """The fast-mode loop on a bare core and tracker: a command every ``decimation`` steps, applied from
+    the next step, until the motion ends; returns its final status.
+
+    Raises
+    ------
+    AssertionError
+        The core refused a command, or the motion did not end within ``max_steps`` steps.
+    """
+    for _ in range(max_steps):
+        if core.steps % decimation == 0:
+            m = core.measurement()
+            command, status = tracker.update(m.time, m.position, m.velocity)
+            if command is not None:
+                if command.hold:
+                    core.hold(command.hold_position)
+                else:
+                    reason = core.command(m.time, command.sample_times, command.position.ravel(),
+                                          command.velocity.ravel(), command.effort.ravel())
+                    assert reason == "", reason
+            if status is not None and status.state.terminal:
+                return status
+        core.step()
+    raise AssertionError("the motion did not end")
+
+__all__ = ["Setup", "MovePlan", "Trace", "make_setup", "plan_joint", "plan_cartesian", "run_move", "run_tracker"]

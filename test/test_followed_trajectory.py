@@ -14,7 +14,7 @@ from dexter_model.motion_state import ErrorCode, MotionState
 from dexter_model.trajectory_goal import RequestedTolerances, resolve_tolerances
 from dexter_planner.planning import plan_followed_trajectory
 from dexter_planner.trajectory import QuinticHermite
-from test_control import run
+from dexter_testing.closed_loop import run_tracker as run
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME = MODEL.home
