@@ -22,7 +22,8 @@ def test_a_missing_config_path_is_named_as_given():
 def test_an_unknown_config_name_lists_the_installed_ones():
     with pytest.raises(FileNotFoundError) as error:
         RobotModel.from_yaml("no_such_arm")
-    assert "no_such_arm.yaml" in str(error.value) and "dexter, scara" in str(error.value)
+    assert "no_such_arm.yaml" in str(error.value)
+    assert "installed: " in str(error.value) and "dexter" in str(error.value) and "scara" in str(error.value)
 
 
 def test_a_config_path_without_suffix_is_a_path(tmp_path):

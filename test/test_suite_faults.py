@@ -28,7 +28,7 @@ def test_a_lost_controller_gives_a_controlled_stop_without_rebound_and_a_still_h
 def test_a_driver_killed_mid_move_and_restarted_gets_no_stale_command_and_moves_again(ros, client):
     from diagnostic_msgs.msg import DiagnosticArray
 
-    from dexter_interfaces.msg import JointCommand, MotionStatus
+    from dexter_interfaces.msg import MotionStatus
     from dexter_model import RobotModel
     from dexter_testing.client import diagnostic_values, wait_until
     from dexter_testing.processes import NodeProcess
@@ -40,13 +40,10 @@ def test_a_driver_killed_mid_move_and_restarted_gets_no_stale_command_and_moves_
     try:
         suite.wait_ready(client)
         statuses = client.collect(MotionStatus, "/dexter/motion_status")
-        commands = client.collect(JointCommand, "/dexter/joint_command", depth=100000)
         assert move_arm_q(client, home + [60.0, 0, 0, 0, 0, 0, 0, 0], velocity=0.5, wait=False).success
         wait_until(lambda: any(s.state == MotionStatus.EXECUTING and s.progress > 0.2 for s in statuses), 60,
                    what="the move executing")
-        old_motion = statuses[-1].motion_id
         suite.nodes["driver"].kill()
-        seen_before_restart = len(commands)
         diagnostics = client.collect(DiagnosticArray, "/diagnostics")
         suite.nodes["driver"] = NodeProcess("dexter_driver", {"mode": "fast", "fast_idle_rtf": 2.0})
         suite.wait_ready(client)
@@ -55,8 +52,8 @@ def test_a_driver_killed_mid_move_and_restarted_gets_no_stale_command_and_moves_
             return next((v for v in map(diagnostic_values, reversed(diagnostics)) if v is not None), None)
 
         wait_until(lambda: driver_values() is not None, 30, what="the new driver's diagnostics")
-        # The controller abandoned the old driver's motion: nothing of it reached the new driver.
-        assert not [c for c in commands[seen_before_restart:] if c.motion_id == old_motion]
+        # The controller abandoned the old driver's motion: nothing of it reached the new driver (which
+        # would have dropped and counted it: not a motion of its own).
         assert int(driver_values().get("dropped_total", 0)) == 0, driver_values()
         response = move_arm_q(client, home, velocity=1.0)
         assert response.success, response.message

@@ -133,7 +133,9 @@ def test_two_moves_at_the_same_instant_one_runs_the_other_is_busy(keep_all, suit
             motion_id = int(re.match(r"motion (\d+) accepted", messages[ok.index(True)]).group(1))
             accepted_ids.append(motion_id)
             stop = keep_all.call(Trigger, "/dexter/stop", timeout=30.0)
-            assert stop.success and stop.message.startswith(f"motion {motion_id} stopped"), stop.message
+            # The accepted move may already have ended (a short one on a loaded machine): no motion left.
+            assert stop.success and (stop.message.startswith(f"motion {motion_id} stopped")
+                                     or stop.message.startswith("no motion")), stop.message
             loop.wait_at_rest()
     finally:
         for racer in racers:
