@@ -25,10 +25,20 @@ class ActionCaller:
         self.action = ActionClient(client.node, MoveArm, name)
         assert self.action.wait_for_server(timeout_sec=30), f"no action server {name}"
 
-    def send(self, goal, timeout=30.0):
-        """Send a goal; returns (goal handle, feedback list)."""
+    def send(self, goal, timeout=30.0, retry=False):
+        """Send a goal; returns (goal handle, feedback list).
+
+        ``retry``: send it again if no goal response comes within 10 s: a just-started server and a
+        fresh client may still be matching endpoints (DDS drops what crosses that). Only for goals that
+        may safely be sent twice.
+        """
         feedback = []
         future = self.action.send_goal_async(goal, feedback_callback=lambda m: feedback.append(m.feedback))
+        if retry:
+            try:
+                wait_until(future.done, 10.0, what="goal response")
+            except TimeoutError:
+                future = self.action.send_goal_async(goal, feedback_callback=lambda m: feedback.append(m.feedback))
         wait_until(future.done, timeout, what="goal response")
         handle = future.result()
         assert handle.accepted
@@ -40,8 +50,8 @@ class ActionCaller:
         wait_until(future.done, timeout, what="goal result")
         return future.result().status, future.result().result
 
-    def run(self, goal, timeout=120.0):
-        handle, feedback = self.send(goal)
+    def run(self, goal, timeout=120.0, retry=False):
+        handle, feedback = self.send(goal, retry=retry)
         status, result = self.result(handle, timeout)
         return status, result, feedback
 
@@ -174,7 +184,8 @@ def test_without_planner_and_controller_a_goal_ends_with_node_missing(suite, cli
                          extra_args=("--ros-args", "-r", "__ns:=/lonely"))
     try:
         caller = ActionCaller(client, "/lonely/move_arm")
-        status, result, _ = caller.run(goal_q(HOME_DEG))
+        # Nothing can move without planner and controller: the goal may be sent twice.
+        status, result, _ = caller.run(goal_q(HOME_DEG), retry=True)
         assert result.error_code == Result.ERROR_NODE_MISSING and "planner not running" in result.message
     finally:
         assert lonely.stop() == 0, lonely.output()
