@@ -48,10 +48,10 @@ def main():
         rclpy.try_shutdown()
     rows = [[f.mode, f.how, f"{f.ee_speed_mm_s:.0f}", f"{f.travel_mm:.2f}", f"{f.allowed_mm:.2f}",
              f"{f.lag_mm:.2f}", f"{f.ramp_distance_mm:.2f}", f"{f.rebound_mm:.4f}", f"{f.hold_drift_mm:.5f}",
-             f.watchdog_trips, f.dropped_commands, "failed" if not f.success else "SUCCEEDED",
+             f.watchdog_trips, f.stale_commands, f.dropped_commands, "failed" if not f.success else "SUCCEEDED",
              "PASS" if f.passed else "FAIL"] for f in runs]
     print(table(["mode", "lost by", "speed mm/s", "travel mm", "allowed mm", "lag mm", "ramp mm", "rebound mm",
-                 "hold drift mm", "trips", "dropped", "move", "verdict"], rows))
+                 "hold drift mm", "trips", "stale sent", "dropped", "move", "verdict"], rows))
     print("\ntargets: travel <= lag + ramp + 1 mm; rebound <= 0.1 mm; hold drift <= 0.01 mm over 10 s of sim time;"
           " the move answers success: false")
     print(f"answer of the last run: {runs[-1].answer}")

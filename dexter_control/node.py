@@ -5,6 +5,7 @@ import sys
 from collections import OrderedDict
 
 import numpy as np
+from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import JointState
@@ -20,7 +21,7 @@ from dexter_model.motion_state import ErrorCode, MotionState
 from dexter_model.trajectory_goal import resolve_tolerances
 
 from .dynamics import DynamicsModel
-from .plausibility import StateHistory
+from .plausibility import PublisherWatch, StateHistory
 from .settings import ControllerSettings
 from .tracking import Tracker
 
@@ -60,7 +61,10 @@ class ControllerNode(Node):
         self.status_pub = self.create_publisher(MotionStatus, topics.MOTION_STATUS, topics.STATUS)
         self.create_subscription(PlannedTrajectory, topics.PLANNED_TRAJECTORY, self._on_trajectory, topics.RELIABLE)
         self.create_subscription(MotionRequest, topics.MOTION_REQUEST, self._on_request, topics.RELIABLE)
-        self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, 1)
+        self.state_writers = PublisherWatch()
+        self.state_sub = self.create_subscription(
+            JointState, topics.JOINT_STATES, self._on_state, 1,
+            event_callbacks=SubscriptionEventCallbacks(matched=self._on_state_matched))
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, topics.STREAM_DEPTH)
         self.create_timer(1.0, self._publish_diagnostics)
         self.get_logger().info(f"Dexter controller up: {p.mode}")
@@ -149,11 +153,18 @@ class ControllerNode(Node):
         self.early_trajectories.clear()
         self.unchecked.clear()
 
+    def _on_state_matched(self, info):
+        if info.current_count_change < 0:
+            self.state_writers.lost(info.current_count)
+
     def _on_state(self, msg):
         self.latest_state = msg
         stamp_ns = stamp_to_ns(msg.header.stamp)
-        if self.history.add(stamp_ns, msg.position):
-            self._abandon("joint_states started a new time line (the driver was restarted)")
+        new_driver = self.state_writers.state(self.state_sub.get_publisher_count())
+        if new_driver:
+            self.history.clear()
+        if self.history.add(stamp_ns, msg.position) or new_driver:
+            self._abandon("joint_states come from a new driver (it was restarted)")
         for motion_id in [k for k, request in self.unchecked.items() if stamp_to_ns(request.stamp) <= stamp_ns]:
             self._on_request(self.unchecked.pop(motion_id))
         if not self.tracker.active:

@@ -55,6 +55,10 @@ class StateHistory:
             self._states.popleft()
         return restarted
 
+    def clear(self):
+        """Forget every state (they belong to a driver that is gone)."""
+        self._states.clear()
+
     def mismatch(self, stamp_ns, position):
         """Why a request stamped ``stamp_ns`` starting at ``position`` cannot be the driver's; "" when it
         can; None when it cannot be told yet (no state at or after its stamp has arrived)."""
@@ -75,3 +79,28 @@ class StateHistory:
             j = int(np.argmax(off - allowed))
             return f"start_position J{j} is {np.degrees(off[j]):.3f} deg from the measured joint state"
         return ""
+
+
+class PublisherWatch:
+    """Tells a new publisher of ``joint_states`` (a restarted driver) from the one before it.
+
+    The stamps cannot always tell: a restarted driver in fast mode counts its time from 0, but when
+    discovery is slow its first state to arrive may already be stamped just after the old driver's
+    last one. The number of matched publishers can: a state that arrives while one more publisher is
+    matched than at the previous state, or after the count fell (the old driver's writer gone), comes
+    from a writer that was not there before.
+    """
+
+    def __init__(self):
+        self._known = None
+
+    def state(self, count):
+        """A state arrived while ``count`` publishers are matched; True when one of them is new."""
+        new = self._known is not None and count > self._known
+        self._known = int(count)
+        return new
+
+    def lost(self, count):
+        """A publisher went away: ``count`` are matched now."""
+        if self._known is not None:
+            self._known = min(self._known, int(count))

@@ -42,12 +42,14 @@ class StopFigures:
     success: bool
     dropped_commands: int
     watchdog_trips: int
+    stale_commands: int = 0
 
     @property
     def passed(self):
-        """The targets: travel <= lag + ramp + 1 mm, rebound <= 0.1 mm, drift <= 0.01 mm, the move failed."""
+        """The targets: travel <= lag + ramp + 1 mm, rebound <= 0.1 mm, drift <= 0.01 mm, the move failed,
+        every command sent after SIGCONT dropped."""
         return (self.travel_mm <= self.allowed_mm and self.rebound_mm <= 0.1 and self.hold_drift_mm <= 0.01
-                and not self.success)
+                and not self.success and self.dropped_commands >= self.stale_commands)
 
 
 def _tips(positions):
@@ -131,6 +133,7 @@ def lose_controller(how="kill", mode="fast", hold_s=10.0, transmission="rigid"):
         wait_until(lambda: states and stamp_ns(states[-1]) > kill_ns + int((hold_s + 3.0) * 1e9), 600,
                    what="the hold after the stop")
         if how == "freeze":
+            sent_before = len(commands)
             os.kill(controller.pid, signal.SIGCONT)
             resumed_at = stamp_ns(states[-1])
             wait_until(lambda: stamp_ns(states[-1]) > resumed_at + int(1.0 * 1e9), 120, what="time after SIGCONT")
@@ -155,7 +158,8 @@ def lose_controller(how="kill", mode="fast", hold_s=10.0, transmission="rigid"):
         dropped = sum(int(v) for k, v in (values or {}).items() if k.startswith("dropped joint_command"))
         return StopFigures(how, f"{mode}, {transmission}", speed, travel, lag + ramp + 1.0, ramp, lag, rebound, drift,
                            float(stamps[window][-1] - stamps[window][0]) * 1e-9, answer.message, answer.success,
-                           dropped, int((values or {}).get("watchdog_trips", 0)))
+                           dropped, int((values or {}).get("watchdog_trips", 0)),
+                           len(commands) - sent_before if how == "freeze" else 0)
     finally:
         if how == "freeze" and suite.nodes["controller"].alive():
             os.kill(suite.nodes["controller"].pid, signal.SIGCONT)

@@ -46,3 +46,26 @@ def test_time_going_back_or_a_long_gap_starts_a_new_driver():
     assert not h.add(4 * MS, [0.0, 0.0])
     assert h.add(4 * MS + 1500 * MS, [0.0, 0.0])  # 1.5 s without a state
     assert h.mismatch(0, [0.0, 0.0]) == "stamped before the recent joint_states"
+
+
+def test_a_state_from_a_publisher_that_was_not_there_before_is_a_new_driver():
+    from dexter_control.plausibility import PublisherWatch
+
+    watch = PublisherWatch()
+    assert not watch.state(1)  # the first driver
+    assert not watch.state(1)
+    # Restarted before the old writer's lease ran out: two matched at the new driver's first state.
+    assert watch.state(2)
+    watch.lost(1)  # the old writer's lease ran out: not a new driver
+    assert not watch.state(1)
+    # Restarted after the lease ran out: the count fell to 0 in between, and is back to 1.
+    watch.lost(0)
+    assert watch.state(1)
+    assert not watch.state(1)
+
+
+def test_a_cleared_history_accepts_no_request_until_a_new_state_comes():
+    h = history()
+    h.add(0, [0.0, 0.5])
+    h.clear()
+    assert h.mismatch(0, [0.0, 0.5]) is None

@@ -20,9 +20,10 @@ def test_a_lost_controller_gives_a_controlled_stop_without_rebound_and_a_still_h
     assert figures.hold_window_s >= 9.9 and figures.hold_drift_mm <= 0.01, figures
     assert figures.watchdog_trips == 1, figures
     if how == "freeze":
-        # The resumed controller's stale commands were dropped, not applied: the hold above covers
-        # the time after SIGCONT too.
-        assert figures.dropped_commands >= 1, figures
+        # The resumed controller either saw the gap in joint_states and abandoned the motion, or sent
+        # what it had queued at SIGSTOP: each such stale command was dropped, not applied (the hold
+        # above covers the time after SIGCONT too).
+        assert figures.dropped_commands >= figures.stale_commands, figures
 
 
 def test_a_driver_killed_mid_move_and_restarted_gets_no_stale_command_and_moves_again(ros, client):
@@ -54,7 +55,8 @@ def test_a_driver_killed_mid_move_and_restarted_gets_no_stale_command_and_moves_
         wait_until(lambda: driver_values() is not None, 30, what="the new driver's diagnostics")
         # The controller abandoned the old driver's motion: nothing of it reached the new driver (which
         # would have dropped and counted it: not a motion of its own).
-        assert int(driver_values().get("dropped_total", 0)) == 0, driver_values()
+        values = driver_values()
+        assert int(values.get("dropped_total", 0)) == 0, {k: v for k, v in values.items() if "drop" in k or "/" in k}
         response = move_arm_q(client, home, velocity=1.0)
         assert response.success, response.message
     finally:
