@@ -114,9 +114,10 @@ class ControllerNode(Node):
             if status is not None:
                 self._publish_status(status, msg.stamp)
         self.last_update_ns = None
-        # The motion starts at the first state sampled at or after its request. In fast mode the
-        # driver waits at that state, whether it arrived here before this trajectory or arrives after.
-        self.start_after_ns = stamp_to_ns(msg.stamp)
+        # The motion starts at the first state sampled after its request: the request carries a state the
+        # controller may or may not have received before this trajectory, and starting there or at the
+        # next one would depend on the order of arrival. In fast mode the driver waits at that state.
+        self.start_after_ns = stamp_to_ns(msg.stamp) + 1
         if self.latest_state is not None:
             self._on_state(self.latest_state)
 

@@ -107,6 +107,9 @@ class MoveRunner:
         if missing:
             return Outcome(False, missing, ErrorCode.NODE_MISSING)
         deadline = time.monotonic() + self.response_timeout
+        # The request starts at the state before the motion opens: once it is open the servo loop steps on
+        # (a paused one resumes), and a reading taken after would depend on how far it got.
+        m = self.core.measurement()
         if replaces:
             record, busy = self.book.open_replacing(goal.type, wait, deadline, self.core.stats.watchdog_trips,
                                                     "preempted by a newer goal")
@@ -115,7 +118,6 @@ class MoveRunner:
             record = None if busy else self.book.open(goal.type, wait, deadline, self.core.stats.watchdog_trips)
         if busy:
             return Outcome(False, busy, ErrorCode.BUSY)
-        m = self.core.measurement()
         goal.velocity = float(velocity)
         goal.start_position = m.position.tolist()
         goal.motion_id = record.motion_id

@@ -147,7 +147,7 @@ class ServoLoop:
             self._take_commands()
         if not self._commanded() or self.core.watchdog_tripped:
             return  # no motion, or its commands are lost: the core brakes to a stop on its own
-        # The controller answers this state (the first one at or after the request when a motion starts).
+        # The controller answers this state (the first one after the request when a motion starts).
         wanted = self.epoch_ns + m.stamp_ns
         deadline = time.monotonic() + self.settings.lockstep_timeout
         while self._running and self.gate.last_stamp_ns < wanted and self._commanded():

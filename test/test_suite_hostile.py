@@ -14,7 +14,6 @@ import sys
 import time
 
 import numpy as np
-import pytest
 from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import JointState
 
@@ -80,8 +79,6 @@ def run_move(hostile):
         suite.stop()
 
 
-@pytest.mark.xfail(strict=False, reason="open (issue 10, item 9): two fresh runs can pause a few states apart at "
-                   "the end of a motion, flood or not (the same as test_suite_replay); not yet traced")
 def test_foreign_traffic_changes_nothing_and_every_drop_is_counted(ros):
     clean, clean_final, _, _, _ = run_move(hostile=False)
     flooded, flooded_final, driver, controller, sent = run_move(hostile=True)

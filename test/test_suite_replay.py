@@ -1,8 +1,10 @@
 """Deterministic replay: the same sequence of waited-for moves from a fresh start gives bit-identical joint_states.
 
 With ``fast_idle_rtf:=0`` the simulation pauses while idle, and the end of a motion (the controller's
-final hold, then the pause) happens at a step fixed by sim time alone. A ``stop`` sent mid-move arrives at
-a wall-clock-dependent sim time and is outside this promise.
+final hold, then the pause) happens at a step fixed by sim time alone; so does the start of the next one
+(the request carries the state the simulation paused at, and the controller starts at the first state
+after it, whichever of the two it received first). A ``stop`` sent mid-move arrives at a
+wall-clock-dependent sim time and is outside this promise.
 """
 
 import numpy as np
@@ -52,8 +54,6 @@ def run_sequence(transmission="cable"):
         suite.stop()
 
 
-@pytest.mark.xfail(strict=False, reason="open (issue 10, item 9): since the last merges two fresh runs of this "
-                   "sequence can pause one state apart (seen 9.916 s against 9.920 s); not yet traced")
 @pytest.mark.parametrize("transmission", ["rigid", "cable"])
 def test_four_moves_from_a_fresh_start_give_bit_identical_joint_states(ros, transmission):
     (first, final_first), (second, final_second) = run_sequence(transmission), run_sequence(transmission)

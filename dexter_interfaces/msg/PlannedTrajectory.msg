@@ -6,6 +6,6 @@ bool success                    # false: no trajectory, message says why
 string message                  # reason for refusal, or a summary of the plan
 float64 duration                # s, time_from_start of the last point
 trajectory_msgs/JointTrajectory trajectory  # rad, rad/s, rad/s^2 per joint J0..J7
-# TYPE_TRAJECTORY only: trajectory.header.stamp is when time 0 falls (0 = the first state at or after
+# TYPE_TRAJECTORY only: trajectory.header.stamp is when time 0 falls (0 = the first state after the
 # stamp), and the tolerances are the request's, passed on to the controller.
 TrajectoryTolerances tolerances
