@@ -131,13 +131,13 @@ class Mover:
             f = message.feedback
             progress.show(progress_line(label, f.progress, f.time_remaining, f.tracking_error, f.max_tracking_error))
 
-        sent = self.action.send_goal_async(goal, feedback_callback=on_feedback)
+        sent = self.session.in_spin_thread(lambda: self.action.send_goal_async(goal, feedback_callback=on_feedback))
         if not wait_future(sent, 30.0):
             raise SuiteNotRunning(f"{self.name} did not answer the goal within 30 s; {START_HINT}")
         handle = sent.result()
         if not handle.accepted:
             raise CallFailed(f"{self.name} rejected the goal")
-        result_future = handle.get_result_async()
+        result_future = self.session.in_spin_thread(handle.get_result_async)
         interrupted = False
         try:
             while not wait_future(result_future, 0.5):
@@ -157,7 +157,7 @@ class Mover:
         """Cancel the goal (controlled stop); call the stop service if the cancel is not answered."""
         from std_srvs.srv import Trigger
 
-        cancel = handle.cancel_goal_async()
+        cancel = self.session.in_spin_thread(handle.cancel_goal_async)
         if wait_future(cancel, CANCEL_TIMEOUT_S):
             return
         self.session.call(Trigger, "stop", timeout=10.0, repeatable=True)

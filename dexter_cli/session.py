@@ -14,6 +14,7 @@ import threading
 import time
 
 from dexter_common.ros_env import ensure_localhost_discovery
+from dexter_common.spin_thread import call_in_spin_thread
 
 #: Wall seconds to wait for a service or action of the suite to be discovered.
 DISCOVERY_TIMEOUT_S = 3.0
@@ -74,6 +75,11 @@ class Session:
             self.executor.spin()
         except ExternalShutdownException:
             pass
+
+    def in_spin_thread(self, fn, timeout=30.0):
+        """Run ``fn()`` on the spinning thread and return its result (for ``ActionClient`` requests, see
+        :mod:`dexter_common.spin_thread`)."""
+        return call_in_spin_thread(self.executor, self._thread, fn, timeout)
 
     def name(self, relative):
         """Absolute name of ``relative`` in the arm's namespace."""

@@ -46,6 +46,13 @@ class RosClient:
         except ExternalShutdownException:
             pass
 
+    def in_spin_thread(self, fn, timeout=30.0):
+        """Run ``fn()`` on the spinning thread and return its result (for ``ActionClient`` requests, see
+        :mod:`dexter_common.spin_thread`)."""
+        from dexter_common.spin_thread import call_in_spin_thread
+
+        return call_in_spin_thread(self.executor, self._thread, fn, timeout)
+
     def service(self, srv_type, name, timeout=30.0):
         """The (cached) client of service ``name``, once the service is available."""
         key = (srv_type, name)

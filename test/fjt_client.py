@@ -109,6 +109,7 @@ class TrajectoryClient:
         from dexter_common import topics
 
         self.type = FollowJointTrajectory
+        self.ros = client
         self.action = action
         # Feedback comes at 50 Hz of sim time, several hundred per wall second in fast mode: keep up to 100.
         self.client = ActionClient(client.node, FollowJointTrajectory, action, feedback_sub_qos_profile=topics.STATUS)
@@ -135,15 +136,15 @@ class TrajectoryClient:
         def on_goal(future):
             handle = future.result()
             run.accepted, run.accepted_at, run.handle = handle.accepted, time.monotonic(), handle
-            run.request_result = lambda: handle.get_result_async().add_done_callback(on_result)
+            run.request_result = lambda: self.ros.in_spin_thread(handle.get_result_async).add_done_callback(on_result)
             run.accepted_event.set()
             if handle.accepted:
                 run.request_result()
             else:
                 run.done.set()
 
-        self.client.send_goal_async(goal, feedback_callback=lambda m: run.feedback.append(m.feedback)) \
-            .add_done_callback(on_goal)
+        self.ros.in_spin_thread(lambda: self.client.send_goal_async(
+            goal, feedback_callback=lambda m: run.feedback.append(m.feedback))).add_done_callback(on_goal)
         return run
 
     def cancel(self, run, timeout=30.0):
@@ -157,7 +158,7 @@ class TrajectoryClient:
             box["response"] = future.result()
             done.set()
 
-        run.handle.cancel_goal_async().add_done_callback(on_cancel)
+        self.ros.in_spin_thread(run.handle.cancel_goal_async).add_done_callback(on_cancel)
         if not done.wait(timeout):
             raise TimeoutError("no answer to the cancel request")
         return box["response"]

@@ -124,7 +124,7 @@ def test_follow_joint_trajectory_goal_result_and_feedback(client):
             outcome["accepted"] = handle.accepted
             handle.get_result_async().add_done_callback(on_result)
 
-        action_client.send_goal_async(goal, feedback_callback=feedback.append) \
+        client.in_spin_thread(lambda: action_client.send_goal_async(goal, feedback_callback=feedback.append)) \
             .add_done_callback(on_goal)
         assert done.wait(30.0), "no result of the FollowJointTrajectory goal"
 

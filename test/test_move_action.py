@@ -22,6 +22,7 @@ class ActionCaller:
     def __init__(self, client, name="/dexter/move_arm"):
         from rclpy.action import ActionClient
 
+        self.client = client
         self.action = ActionClient(client.node, MoveArm, name)
         assert self.action.wait_for_server(timeout_sec=30), f"no action server {name}"
 
@@ -33,12 +34,16 @@ class ActionCaller:
         may safely be sent twice.
         """
         feedback = []
-        future = self.action.send_goal_async(goal, feedback_callback=lambda m: feedback.append(m.feedback))
+
+        def send():
+            return self.action.send_goal_async(goal, feedback_callback=lambda m: feedback.append(m.feedback))
+
+        future = self.client.in_spin_thread(send)
         if retry:
             try:
                 wait_until(future.done, 10.0, what="goal response")
             except TimeoutError:
-                future = self.action.send_goal_async(goal, feedback_callback=lambda m: feedback.append(m.feedback))
+                future = self.client.in_spin_thread(send)
         wait_until(future.done, timeout, what="goal response")
         handle = future.result()
         assert handle.accepted
@@ -46,7 +51,7 @@ class ActionCaller:
 
     def result(self, handle, timeout=120.0):
         """(GoalStatus status, MoveArm.Result) of a goal."""
-        future = handle.get_result_async()
+        future = self.client.in_spin_thread(handle.get_result_async)
         wait_until(future.done, timeout, what="goal result")
         return future.result().status, future.result().result
 
@@ -146,7 +151,7 @@ def test_cancel_stops_the_arm_and_it_holds(action, client):
     states = client.collect(JointState, "/dexter/joint_states")
     handle, feedback = action.send(goal_q(HOME_DEG + [60.0, 0, 0, 0, 0, 0, 0, 0], velocity=0.5))
     wait_until(lambda: any(f.progress > 0.2 for f in feedback), 60, what="progress")
-    cancel = handle.cancel_goal_async()
+    cancel = client.in_spin_thread(handle.cancel_goal_async)
     wait_until(cancel.done, 30, what="cancel response")
     assert len(cancel.result().goals_canceling) == 1
     status, result = action.result(handle)

@@ -87,6 +87,10 @@ def test_two_namespaced_arms_move_at_once_without_disturbing_each_other(arms, cl
     np.testing.assert_allclose(client.call(ReadArmQ, "/dexter_left/read_arm_q").q, left_goal, atol=0.01)
     np.testing.assert_allclose(client.call(ReadArmQ, "/dexter_right/read_arm_q").q, np.degrees(right_goal),
                                atol=0.01)
+    # The recorded states may lag the answers on a loaded machine: wait for both records to reach the goals.
+    wait_until(lambda: abs(np.degrees(left_states[-1].position[0]) - left_goal[0]) < 0.01
+               and abs(right_states[-1].position[0] - right_goal[0]) < np.radians(0.01), 30,
+               what="the recorded joint_states reaching both goals")
     # Each arm only ever moved its own way: J0 up on the left, down on the right, the others still.
     left_q = np.degrees([m.position for m in left_states])
     right_q = np.degrees([m.position for m in right_states])
