@@ -112,6 +112,21 @@ def move_arm_q(client, q_deg, velocity=1.0, wait=True, discovery_timeout=10.0, t
         time.sleep(0.2)
 
 
+def read_q(client, ns=NAMESPACE):
+    """The measured joint angles from ``read_arm_q``, deg (numpy array)."""
+    from dexter_interfaces.srv import ReadArmQ
+
+    return np.array(client.call(ReadArmQ, f"{ns}/read_arm_q").q)
+
+
+def read_c(client, ns=NAMESPACE):
+    """``(p, elbow)`` from ``read_arm_c``: the pose (mm, deg; numpy array) and the elbow angle, deg."""
+    from dexter_interfaces.srv import ReadArmC
+
+    r = client.call(ReadArmC, f"{ns}/read_arm_c")
+    return np.array(r.p), r.elbow
+
+
 def home_arm(client, home_deg, velocity=1.0):
     """Move the arm of a running suite to ``home_deg`` (deg); a motion left running is stopped first.
 

@@ -11,8 +11,11 @@ from sensor_msgs.msg import JointState
 
 from cli_harness import DEXTER, UpProcess, alive, dexter, dexter_json, dexter_on_terminal, png_pixels
 from dexter_interfaces.msg import MotionStatus
+from dexter_model import RobotModel
 from dexter_testing.client import stamp_s, wait_until
-from test_suite_moves import HOME_DEG, MODEL
+
+MODEL = RobotModel.from_yaml("dexter")
+HOME_DEG = MODEL.to_user(MODEL.home)
 
 HOME = [f"{v:g}" for v in HOME_DEG]
 TARGET_Q = [20, 10, 50, 10, 40, 0, 30, 0]

@@ -7,8 +7,11 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from dexter_model import RobotModel
 from dexter_testing.suite import Suite
-from test_suite_moves import HOME_DEG
+
+MODEL = RobotModel.from_yaml("dexter")
+HOME_DEG = MODEL.to_user(MODEL.home)
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 HOME = [f"{v:g}" for v in HOME_DEG]

@@ -11,7 +11,7 @@ import textwrap
 import threading
 
 from dexter_testing.client import wait_until
-from test_interface_hashes import EXPECTED
+from jazzy_type_hashes import EXPECTED
 
 # A peer process: publishes one TFMessage (transient local, so a late subscriber still gets it)
 # and stays until its stdin closes, or 120 s at most.

@@ -8,10 +8,13 @@ from std_srvs.srv import Trigger
 
 from dexter_interfaces.action import MoveArm
 from dexter_interfaces.srv import MoveArmQ
+from dexter_model import RobotModel
 from dexter_testing.client import stamp_s, wait_until
 from dexter_testing.processes import NodeProcess
-from dexter_testing.suite import Suite
-from test_suite_moves import HOME_DEG, MODEL, read_c, read_q
+from dexter_testing.suite import Suite, read_c, read_q
+
+MODEL = RobotModel.from_yaml("dexter")
+HOME_DEG = MODEL.to_user(MODEL.home)
 
 Goal, Result = MoveArm.Goal, MoveArm.Result
 

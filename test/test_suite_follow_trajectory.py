@@ -23,13 +23,13 @@ from dexter_testing.client import stamp_s, wait_until
 from dexter_testing.suite import Suite
 from dexter_testing.suite import home_arm, wait_ready
 from dexter_testing.suite import move_arm_q as move_q
-from test_suite_moves import HOME_DEG
 
 
 def go_home(client):
     home_arm(client, HOME_DEG)
 
 MODEL = RobotModel.from_yaml("dexter")
+HOME_DEG = MODEL.to_user(MODEL.home)
 NAMES = MODEL.joint_names
 Result = FollowJointTrajectory.Result
 #: A move of every joint, well inside the speed limits over 2 s.

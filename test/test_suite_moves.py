@@ -9,11 +9,11 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from dexter_interfaces.msg import MotionStatus
-from dexter_interfaces.srv import MoveArmC, MoveArmC7, ReadArmC, ReadArmQ
+from dexter_interfaces.srv import MoveArmC, MoveArmC7
 from dexter_model import RobotModel
 from dexter_model.pose import pose_to_transform, rotation_error
 from dexter_testing.client import stamp_s, wait_until
-from dexter_testing.suite import Suite, home_arm, move_arm_q
+from dexter_testing.suite import Suite, home_arm, move_arm_q, read_c, read_q
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
@@ -37,15 +37,6 @@ def ready(suite, client):
 def at_home(ready):
     """Every test starts from home, whatever the one before it left behind."""
     home_arm(ready, HOME_DEG)
-
-
-def read_q(client):
-    return np.array(client.call(ReadArmQ, "/dexter/read_arm_q").q)
-
-
-def read_c(client):
-    r = client.call(ReadArmC, "/dexter/read_arm_c")
-    return np.array(r.p), r.elbow
 
 
 def pose_error(p_goal, p):

@@ -17,13 +17,13 @@ from dexter_testing.client import stamp_s, wait_until
 from dexter_testing.suite import Suite
 from dexter_testing.suite import home_arm, wait_ready
 from dexter_testing.suite import move_arm_q as move_q
-from test_suite_moves import HOME_DEG
 
 
 def go_home(client):
     home_arm(client, HOME_DEG)
 
 MODEL = RobotModel.from_yaml("dexter")
+HOME_DEG = MODEL.to_user(MODEL.home)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
