@@ -35,8 +35,10 @@ RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=
 #: response (seen with 2 clients reading flat out: 6 lost in 3,000).
 SERVICE_QOS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_ALL)
 #: motion_status and the action feedback made from it: 50 per second of sim time for a followed trajectory,
-#: hundreds per wall second in fast mode; a reader that stalls for a few tens of ms must not lose one.
-STATUS = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+#: hundreds per wall second in fast mode. A reliable keep-last writer overwrites what a stalled reader has
+#: not acknowledged yet; 1000 covers a reader starved for a second or two of wall time (seen on a loaded
+#: 2-core machine: a depth of 100 lost the first tenth of a goal's feedback).
+STATUS = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 #: Sensor-like streams (joint_states, ee_pose, /clock, /diagnostics): the newest sample matters.
 STREAM_DEPTH = 10
 #: /tf, as tf2's TransformBroadcaster and TransformListener use it.

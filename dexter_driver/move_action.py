@@ -132,10 +132,11 @@ class MoveArmServer:
         self._measurement = measurement
         self._running = None
         book.on_open(self._on_open)
-        node.create_subscription(MotionStatus, topics.MOTION_STATUS, self._on_status, topics.RELIABLE,
+        node.create_subscription(MotionStatus, topics.MOTION_STATUS, self._on_status, topics.STATUS,
                                  callback_group=callback_group)
         self._server = ActionServer(node, MoveArm, name, execute_callback=self._execute,
-                                    cancel_callback=self._cancel, callback_group=callback_group)
+                                    cancel_callback=self._cancel, callback_group=callback_group,
+                                    feedback_pub_qos_profile=topics.STATUS)
 
     def destroy(self):
         """Destroy the action server."""

@@ -26,7 +26,9 @@ class ActionCaller:
         from rclpy.action import ActionClient
 
         self.client = client
-        self.action = ActionClient(client.node, MoveArm, name)
+        from dexter_common import topics
+
+        self.action = ActionClient(client.node, MoveArm, name, feedback_sub_qos_profile=topics.STATUS)
         assert self.action.wait_for_server(timeout_sec=30), f"no action server {name}"
 
     def send(self, goal, timeout=30.0, retry=False):
