@@ -17,6 +17,7 @@ Targets: 0 unexpected failures, 0 joint_states violations, RSS growth <= 5 MB pe
 Usage::
 
     .venv/bin/python bench/bench_soak.py [--moves 2000] [--warm-up 20] [--seed 1] [--quick] [--domain N]
+                                         [--transmission cable|rigid]
 """
 
 import argparse
@@ -51,6 +52,8 @@ def main(argv=None):
     parser.add_argument("--seed", type=int, default=1, help="seed of the random moves (1)")
     parser.add_argument("--stop-probability", type=float, default=0.1, help="share of moves stopped mid-way (0.1)")
     parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID (60-80; default: a free one)")
+    parser.add_argument("--transmission", choices=("cable", "rigid"), default="cable",
+                        help="the driver's transmission (cable)")
     args = parser.parse_args(argv)
     moves = 200 if args.quick and args.moves == TARGET_MOVES else args.moves
     domain = isolate(BENCH_DOMAINS, domain=args.domain, probe=True)
@@ -66,11 +69,12 @@ def main(argv=None):
     from dexter_testing.suite import Suite, home_arm
 
     model = RobotModel.from_yaml("dexter")
-    print(f"bench_soak: {args.warm_up} warm-up + {moves} random moves (seed {args.seed}), driver fast mode")
+    print(f"bench_soak: {args.warm_up} warm-up + {moves} random moves (seed {args.seed}), driver fast mode, "
+          f"{args.transmission} transmission")
     print(machine_line())
     print(f"ROS_DOMAIN_ID {domain}, discovery LOCALHOST")
     rclpy.init()
-    suite = Suite()
+    suite = Suite(driver_params={"transmission": args.transmission})
     client = RosClient("dexter_bench_soak", service_qos=SERVICE_QOS)
     monitor = JointStateMonitor(model, name="dexter_bench_soak_monitor")
     violations, more = [], 0
