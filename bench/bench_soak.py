@@ -134,6 +134,10 @@ def main(argv=None):
     n_violations = len(violations) + more
     if violations:
         print(monitor.report(violations, more))
+    if s["infeasible"]:
+        print(f"\nrefused as infeasible ({len(s['infeasible'])}; the planner names the cause):")
+        for r in s["infeasible"]:
+            print(f"  move_arm_{r.move.kind.value}: {r.message}")
     failures = s["failures"]
     if failures:
         print(f"\nunexpected failures ({len(failures)}):")

@@ -5,8 +5,11 @@ joint within the controller's joint goal tolerance (``controller.constraints.*.g
 joint move, the measured position within :data:`CARTESIAN_POSITION_MM` of the pose for a
 Cartesian one (and J0 within its goal tolerance of ``j0`` for c7). A move with a ``stop_at`` is
 sent with ``wait: false``, stopped once ``motion_status`` reports that progress, and the loop
-waits until the arm is at rest before the next one. Anything else, a refusal included, is an
-unexpected failure, reported with the driver's message.
+waits until the arm is at rest before the next one. A Cartesian line the planner refuses as
+infeasible, naming the cause (a joint limit, a singular crossing or a workspace exit at s = ...), is
+counted apart: a target within reach of a random joint vector can still lie beyond a line that stays
+inside the limits, above all for ``move_arm_c7``, which has no redundancy left. Anything else, any
+other refusal included, is an unexpected failure, reported with the driver's message.
 """
 
 import dataclasses
@@ -28,6 +31,10 @@ CALL_TIMEOUT_S = 300.0
 #: How the driver's answer starts when planner and controller did not accept within its wall-clock
 #: ``response_timeout`` (at most 2 s): a budget a loaded machine can miss, which tests must not judge.
 WALL_BUDGET_REFUSAL = "no answer from the planner and controller within"
+#: A planner refusal that names why the line is infeasible (the values of dexter_planner.path.PathFault
+#: other than "IK lost the path", which is the solver's failure, not the line's).
+INFEASIBLE_REFUSAL = re.compile(r"planner refused the motion: (joint limit reached|singular crossing|workspace exit)"
+                                r" at s = ")
 
 
 class Outcome(enum.Enum):
@@ -36,7 +43,8 @@ class Outcome(enum.Enum):
     DONE = "done"                        # ran to its end, within the accuracy
     STOPPED = "stopped"                  # stopped mid-way as planned, arm at rest
     ENDED_BEFORE_STOP = "ended first"    # reached its end before the planned stop
-    FAILED = "failed"                    # refused, failed, off target, or no answer
+    INFEASIBLE = "refused as infeasible"  # a line the planner refused, naming a joint limit, singularity or exit
+    FAILED = "failed"                    # refused otherwise, failed, off target, or no answer
 
 
 @dataclass(frozen=True)
@@ -145,7 +153,7 @@ class MoveLoop:
     def _to_the_end(self, move):
         response = self.send(move, wait=True)
         if not response.success:
-            return MoveResult(move, Outcome.FAILED, response.message)
+            return MoveResult(move, _refusal(move, response.message), response.message)
         q = self.read_q()
         if move.kind == MoveKind.JOINT:
             error = np.abs(q - move.q_deg)
@@ -177,7 +185,7 @@ class MoveLoop:
 
         response = self.send(move, wait=False)
         if not response.success:
-            return MoveResult(move, Outcome.FAILED, response.message)
+            return MoveResult(move, _refusal(move, response.message), response.message)
         found = re.match(r"motion (\d+) accepted", response.message)
         if found is None:
             return MoveResult(move, Outcome.FAILED, f"unexpected answer to a wait: false move: {response.message}")
@@ -215,6 +223,13 @@ class MoveLoop:
         wait_until(at_rest, timeout, what="the arm to come to rest after stop")
 
 
+def _refusal(move, message):
+    """The outcome of a refused move: INFEASIBLE for a Cartesian line refused with a named cause."""
+    if move.kind != MoveKind.JOINT and INFEASIBLE_REFUSAL.search(message):
+        return Outcome.INFEASIBLE
+    return Outcome.FAILED
+
+
 def summarize(results):
     """Counts by outcome, the failures (and those of them refused for the wall-clock budget), the largest final errors."""
     def largest(field):
@@ -224,6 +239,7 @@ def summarize(results):
     counts = {outcome: sum(r.outcome == outcome for r in results) for outcome in Outcome}
     failures = [r for r in results if r.outcome == Outcome.FAILED]
     return {"moves": len(results), "counts": counts, "failures": failures,
+            "infeasible": [r for r in results if r.outcome == Outcome.INFEASIBLE],
             "beyond_wall_budget": [r for r in failures if r.wall_budget],
             "joint_error_deg": largest("joint_error_deg"), "position_error_mm": largest("position_error_mm"),
             "orientation_error_deg": largest("orientation_error_deg"), "elbow_error_deg": largest("elbow_error_deg")}

@@ -76,3 +76,29 @@ def test_only_a_refusal_for_the_wall_clock_budget_counts_as_one():
     s = summarize([budget, refused, done])
     assert s["failures"] == [budget, refused] and s["beyond_wall_budget"] == [budget]
     assert s["counts"][Outcome.DONE] == 1 and s["joint_error_deg"] == 0.001
+
+
+def test_a_line_refused_with_a_named_cause_is_infeasible_and_any_other_refusal_a_failure():
+    from dexter_testing.move_loop import _refusal
+    from dexter_testing.random_moves import MoveKind
+
+    generator = RandomMoves(MODEL, seed=3)
+    moves = {}
+    while len(moves) < len(MoveKind):
+        move = generator.next(HOME_DEG)
+        moves.setdefault(move.kind, move)
+    limit = ("planner refused the motion: joint limit reached at s = 0.4228 (108.2 mm along the line): "
+             "J7 at its limit -120.0 deg")
+    assert _refusal(moves[MoveKind.CARTESIAN_J0], limit) == Outcome.INFEASIBLE
+    assert _refusal(moves[MoveKind.CARTESIAN], "planner refused the motion: singular crossing at s = 0.5 (...)") \
+        == Outcome.INFEASIBLE
+    assert _refusal(moves[MoveKind.CARTESIAN], "planner refused the motion: workspace exit at s = 0.9") \
+        == Outcome.INFEASIBLE
+    # The solver losing the path, a joint move refused, or anything else: unexpected.
+    assert _refusal(moves[MoveKind.CARTESIAN], "planner refused the motion: IK lost the path at s = 0.3") \
+        == Outcome.FAILED
+    assert _refusal(moves[MoveKind.JOINT], limit) == Outcome.FAILED
+    assert _refusal(moves[MoveKind.CARTESIAN], "busy: motion 3 is running") == Outcome.FAILED
+    infeasible = MoveResult(moves[MoveKind.CARTESIAN_J0], Outcome.INFEASIBLE, limit)
+    s = summarize([infeasible])
+    assert s["failures"] == [] and s["infeasible"] == [infeasible]

@@ -54,6 +54,9 @@ def test_random_moves_all_end_as_planned(suite, ros, joint_state_monitor):
     # A refusal for the driver's wall-clock response budget is the machine's load, not a wrong answer: shown only.
     for r in s["beyond_wall_budget"]:
         print(f"refused for the wall-clock budget: {r.report()}")
+    # A line refused as infeasible (its cause named) is the random draw's, not the suite's: shown only.
+    for r in s["infeasible"]:
+        print(f"refused as infeasible: {r.report()}")
     wrong = [r for r in s["failures"] if not r.wall_budget]
     assert not wrong, "\n".join(r.report() for r in wrong)
     # The random draw covers every kind of move and some stops (the seed is fixed).
