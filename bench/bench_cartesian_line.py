@@ -35,8 +35,9 @@ each spread of 30 and 60 deg, seed ``--spread-seed`` = 7. Targets: >= 59/60
 planned at 30 deg, >= 57/60 at 60 deg, every refusal naming its cause
 (``joint limit reached`` / ``singular crossing`` / ``workspace exit at s =
 ...``). Printed: planned counts, each refusal's reason, the lines that
-needed the bisection refinement (samples inserted, peak joint speed and
-acceleration against the limits), planning time per line.
+needed the bisection refinement or a self-motion sweep (samples inserted,
+duration, peak joint speed and acceleration against the limits), planning
+time per line.
 
 Run: ``.venv/bin/python bench/bench_cartesian_line.py [--quick] [--count N] [--seed S] [--spread-only]``.
 """
@@ -179,7 +180,7 @@ def spread_experiment(model, ik, settings, count, seed):
                 refused.append((i, plan))
                 continue
             planned += 1
-            if "inserted" in plan.summary:
+            if "inserted" in plan.summary or "self-motion" in plan.summary:
                 v = float((np.abs(plan.velocities).max(axis=0) / model.limits.velocity).max())
                 a = float((np.abs(plan.accelerations).max(axis=0) / model.limits.acceleration).max())
                 refined.append((i, plan, v, a))
@@ -195,7 +196,8 @@ def spread_experiment(model, ik, settings, count, seed):
         for i, plan in refused:
             print(f"  case {i}: {plan.reason}")
         for i, plan, v, a in refined:
-            print(f"  case {i} planned with refinement: {plan.summary}; peak joint speed {v:.3f}, "
+            how = "self-motion sweep" if "self-motion" in plan.summary else "refinement"
+            print(f"  case {i} planned with {how}: {plan.summary}; peak joint speed {v:.3f}, "
                   f"acceleration {a:.3f} of the limits")
     print()
     return ok_all

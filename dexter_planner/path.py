@@ -17,6 +17,16 @@ original interval.
   solution branch; a solve that still fails there is a real IK failure. Both
   refuse the path with a named cause (:class:`PathFault`) and the ``s`` where
   it happens.
+
+Redundancy (``move_arm_c``: 8 joints for pose + elbow angle, one degree of
+freedom left, the arm's self-motion): the warm-started solves keep the
+redundant joints wherever the previous sample left them, which is one choice
+among many. Where that choice runs into a joint limit or a singular crossing
+that another choice would pass, the line is not refused at once:
+:func:`follow_line` follows it again twice, sweeping the self-motion at a
+steady rate (:class:`SelfMotion`, once in each direction) while the hand
+follows the line, and keeps the first sweep that reaches the end. A line
+refused after both sweeps names the fault of the first pass.
 """
 
 from __future__ import annotations
@@ -30,7 +40,7 @@ import numpy as np
 from .ik import IKFailure
 from .ik.failure import sigma_min
 
-__all__ = ["PathFault", "PathSamples", "follow_path"]
+__all__ = ["PathFault", "PathSamples", "SelfMotion", "follow_line", "follow_path"]
 
 
 class PathFault(enum.Enum):
@@ -49,6 +59,9 @@ _FAULT_OF_IK = {
     IKFailure.SINGULAR: PathFault.SINGULAR,
     IKFailure.NOT_CONVERGED: PathFault.NOT_CONVERGED,
 }
+
+# Rows of the task along a Cartesian path: pose (6) and elbow angle.
+_TASK_ROWS = 7
 
 # A joint this close to a limit (rad) is at it: the IK clamps its iterates into the limits.
 _AT_LIMIT_RAD = 1e-6
@@ -77,6 +90,8 @@ class PathSamples:
         Path parameter of the fault (the last sample solved before it); NaN on success.
     ik_failure : IKFailure or None
         The IK failure kind when the path ends in a failed solve.
+    self_motion : int
+        Direction of the self-motion sweep the path was found with (+1 or -1), 0 for none.
     """
 
     success: bool
@@ -87,6 +102,7 @@ class PathSamples:
     fault: PathFault | None = None
     fault_s: float = math.nan
     ik_failure: IKFailure | None = field(default=None)
+    self_motion: int = 0
 
 
 def _at_limits(model, q):
@@ -145,7 +161,8 @@ def _fault(model, ik, free, s_a, q_a, s_b, solution, max_step, describe):
     return PathFault.SINGULAR, f"{PathFault.SINGULAR.value} at s = {s_a:.4f}{where}: {jump}; {figures}"
 
 
-def follow_path(model, ik, solve, s_grid, q_start, max_step, max_bisections, free, describe=lambda s: ""):
+def follow_path(model, ik, solve, s_grid, q_start, max_step, max_bisections, free, describe=lambda s: "",
+                drift=None):
     """Solve the IK at every ``s`` of ``s_grid``, bisecting where the solution jumps or the solve fails.
 
     Parameters
@@ -168,6 +185,9 @@ def follow_path(model, ik, solve, s_grid, q_start, max_step, max_bisections, fre
         Joints the IK solves for (for the singular-value figure).
     describe : callable, optional
         ``describe(s) -> str`` appended after ``at s = ...`` in a reason (e.g. the distance along the line).
+    drift : callable, optional
+        ``drift(q, ds) -> dq`` (rad): added to the warm start of each solve from ``q`` over ``ds`` of the
+        path (a :class:`SelfMotion`); None: each solve starts from the sample before it.
 
     Returns
     -------
@@ -183,7 +203,7 @@ def follow_path(model, ik, solve, s_grid, q_start, max_step, max_bisections, fre
         while targets:
             target = targets[-1]
             s_a, q_a = s_out[-1], q_out[-1]
-            solution = solve(target, q_a)
+            solution = solve(target, q_a if drift is None else q_a + drift(q_a, target - s_a))
             if solution.success and np.abs(solution.q - q_a).max() <= max_step:
                 s_out.append(target)
                 q_out.append(solution.q)
@@ -195,3 +215,84 @@ def follow_path(model, ik, solve, s_grid, q_start, max_step, max_bisections, fre
                                    solution.failure)
             targets.append(0.5 * (s_a + target))
     return PathSamples(True, np.array(s_out), np.array(q_out), len(s_out) - s_grid.size)
+
+
+class SelfMotion:
+    """A steady motion along the self-motion of a task with one redundant joint.
+
+    The self-motion direction at ``q`` is the unit null vector of the pose + elbow Jacobian of the free
+    joints, its sign kept from one call to the next (the sweep does not turn back).
+
+    Parameters
+    ----------
+    kernel : dexter_model.kernel.FusedKernel
+        Forward kinematics, Jacobian and elbow terms.
+    free : list of int
+        Joints the IK solves for: one more than the 7 task rows.
+    rate : float
+        Joint motion along the unit null vector per unit of path parameter, rad; its sign is the direction.
+    cap : float
+        Largest change of any joint per call, rad (keeps the sweep well inside the step check).
+    """
+
+    def __init__(self, kernel, free, rate, cap):
+        if len(free) != _TASK_ROWS + 1:
+            raise ValueError(f"a self-motion needs one redundant joint: {len(free)} free joints for 7 task rows")
+        self.kernel, self.free, self.rate, self.cap = kernel, list(free), float(rate), float(cap)
+        self._last = None
+
+    def direction(self, q):
+        """Unit null vector (n,) of the pose + elbow Jacobian at ``q`` (rad), oriented like the last one."""
+        kernel = self.kernel
+        O, Z, _, p = kernel.frames([float(v) for v in q])
+        _, offset, gS, gE, gW = kernel.elbow_terms(O)
+        grad = kernel.elbow_gradient(O, Z, gS, gE, gW)
+        cols = kernel.jacobian_columns(O, Z, p, self.free)
+        J = np.array([c + [offset * grad[j]] for c, j in zip(cols, self.free)]).T
+        v = np.linalg.svd(J)[2][-1]
+        if self._last is not None and float(v @ self._last) < 0.0:
+            v = -v
+        self._last = v
+        out = np.zeros(kernel.n)
+        out[self.free] = v
+        return out
+
+    def __call__(self, q, ds):
+        """Joint motion (n,) rad along the self-motion at ``q`` over ``ds`` of the path."""
+        step = self.direction(q) * (self.rate * ds)
+        peak = float(np.abs(step).max())
+        return step * (self.cap / peak) if peak > self.cap else step
+
+
+def follow_line(model, ik, solve, s_grid, q_start, max_step, max_bisections, free, describe=lambda s: "",
+                sweep_rate=0.0):
+    """:func:`follow_path`, then, if it fails on a redundant task, the same path with self-motion sweeps.
+
+    Parameters
+    ----------
+    model, ik, solve, s_grid, q_start, max_step, max_bisections, free, describe
+        As for :func:`follow_path`.
+    sweep_rate : float
+        Rate of the sweeps, rad of self-motion per unit of path parameter (0: no sweep); each call moves
+        the joints by at most a third of ``max_step``. Only for one redundant joint (8 free joints for
+        the 7 rows of pose + elbow angle, ``move_arm_c``).
+
+    Returns
+    -------
+    PathSamples
+        The first path that succeeds (``self_motion`` says with which sweep); else the first pass's
+        fault, its reason followed by where the sweeps stopped.
+    """
+    path = follow_path(model, ik, solve, s_grid, q_start, max_step, max_bisections, free, describe)
+    if path.success or sweep_rate <= 0.0 or len(free) != _TASK_ROWS + 1:
+        return path
+    stops = []
+    for sign in (1, -1):
+        sweep = SelfMotion(ik.kernel, free, sign * sweep_rate, max_step / 3.0)
+        retry = follow_path(model, ik, solve, s_grid, q_start, max_step, max_bisections, free, describe, sweep)
+        if retry.success:
+            retry.self_motion = sign
+            return retry
+        stops.append(f"{retry.fault.value} at s = {retry.fault_s:.4f}")
+    path.reason += f" (sweeping the self-motion either way instead: {', '.join(stops)})"
+    return path

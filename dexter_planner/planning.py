@@ -17,7 +17,7 @@ from dexter_model.trajectory import SampledTrajectory
 
 from .cartesian import CartesianLine
 from .ik import IKFailure
-from .path import PathFault, follow_path
+from .path import PathFault, follow_line
 from .settings import PROFILES, PlannerSettings
 from .timing import (QUINTIC_PEAK_VELOCITY, path_parameter_at, path_time_law, quintic_law, scaled_limits,
                      time_scale_factor)
@@ -274,9 +274,10 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
         return ik.solve(line.pose_at(s), elbow=elbow_start + s * elbow_delta, q0=q_warm, j0=j0, restarts=0)
 
     free = list(range(model.n)) if j0_goal is None else list(range(1, model.n))
-    path = follow_path(model, ik, solve, s_grid, q_start, settings.max_joint_step_rad,
+    path = follow_line(model, ik, solve, s_grid, q_start, settings.max_joint_step_rad,
                        settings.max_bisections, free,
-                       describe=lambda s: f" ({1000.0 * s * line.length:.1f} mm along the line)")
+                       describe=lambda s: f" ({1000.0 * s * line.length:.1f} mm along the line)",
+                       sweep_rate=math.radians(settings.self_motion_sweep_deg))
     if not path.success:
         plan = _failure(path.reason, ik_failure=path.ik_failure)
         plan.path_fault = path.fault
@@ -314,6 +315,9 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
                         f"{orientation_error:.4f} deg, elbow {elbow_error:.4f} deg")
     summary = (f"Cartesian line of {1000.0 * line.length:.1f} mm, {math.degrees(line.angle):.1f} deg in "
                f"{times[-1]:.3f} s" + (f" (time scaled x{scale:.2f} for the joint limits)" if scale > 1.0 else ""))
+    if path.self_motion:
+        summary += (f"; redundant joints swept along the self-motion ({'+' if path.self_motion > 0 else '-'} "
+                    "direction): the first pass was refused")
     if path.inserted:
         summary += (f"; {path.inserted} IK samples inserted where the joints turn fast, the motion slowed there "
                     f"to the joint limits")

@@ -29,6 +29,11 @@ class PlannerSettings(SettingsBase):
         "halvings of a sample interval of a Cartesian path where the IK jumps or fails: a jump (or failure) "
         "still there at 1/2^n of the interval refuses the plan, a continuous solution is kept with the samples "
         "inserted (and the motion slowed there)", config_key="planner.max_bisections", low=0, high=30)
+    self_motion_sweep_deg: float = setting(
+        "where a Cartesian line of a task with one redundant joint (move_arm_c) is refused, it is followed "
+        "again sweeping the arm's self-motion at this rate, once each way: joint motion along the unit "
+        "self-motion direction per whole line (at most a third of max_joint_step_deg per sample), deg; "
+        "0: no sweep", config_key="planner.self_motion_sweep_deg", low=0.0, high=3600.0)
     final_position_tolerance_mm: float = setting(
         "largest position error of the planned final configuration of a Cartesian move, mm",
         config_key="planner.final_position_tolerance_mm", low=1e-6, high=10.0)
