@@ -141,6 +141,19 @@ transmission:
     J7: {kp_nm_per_rad: 124.61,  ki_nm_per_rad_s: 2035.3,   kd_nm_s_per_rad: 2.543, setpoint_weight: 0.5, integral_limit_nm: 5.0}    # p 49, B 0.0173
   # With the payload: B with / B without it, per joint (as driver.payload_gain_scale).
   payload_gain_scale: [1.17, 1.29, 1.24, 1.34, 1.46, 2.05, 1.81, 2.23]
+  # Coulomb friction compensation of the motors (dexter_driver/hardware/friction_compensation.py).
+  # Without it the PID has a dead band fc / Kp at rest (0.023 deg on J7, 10x the
+  # controller's 0.002 deg goal tolerance) that only its integral crosses, at Ki |e|:
+  # after a reversal a wrist motor stays stuck about a second 0.003 deg off its goal,
+  # longer than the goal time, and the move ABORTs. The servo adds towards each motor's
+  # own reference (C q_ref) a torque up to its estimate of that motor's friction,
+  # motor_coulomb_fraction times k tau_cm: below 1 so that it never drives a motor by
+  # itself (an identification within +-20 % still leaves it under the friction). It is
+  # faded in over full_at_counts encoder counts of motor error, so that it does not
+  # chatter on the last count.
+  friction_compensation:
+    motor_coulomb_fraction: 0.8
+    full_at_counts: 2.0
 
 # Optional payload at the end effector (driver parameter `payload`, off by default).
 payload:

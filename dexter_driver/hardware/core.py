@@ -15,7 +15,9 @@ Two transmissions (:class:`Transmission`), chosen once at construction:
   joint torques become motor torques ``u = C^-T tau`` and the cables' torques
   drive PyBullet's links. At rest the cables carry ``u``, so the links feel
   ``C^T u = tau``: the holding torque and the feed-forward stay joint torques
-  (gravity at the joint), exactly as on the rigid arm.
+  (gravity at the joint), exactly as on the rigid arm. The servo also makes up
+  most of each motor's Coulomb friction (:mod:`.friction_compensation`), which
+  would otherwise stall the wrist a few counts off its goal.
 
 Either way a :class:`Measurement` holds what the real driver could know (the
 encoder values) and, apart, the true link state of the simulation (ground
@@ -30,6 +32,7 @@ import numpy as np
 from dexter_model import transmission_statics
 
 from .encoder import Encoders
+from .friction_compensation import MotorFrictionCompensation
 from .measurement import Measurement
 from .pid import JointPid, PidGains
 from .reference import Horizon, stop_ramp, validate_horizon
@@ -105,6 +108,9 @@ class DriverCore:
         self.drive = TransmissionModel.from_config(model.config, self.period) if cable else None
         if cable:
             self.step = self._step_cable
+            self.friction_compensation = MotorFrictionCompensation.from_config(
+                servo["friction_compensation"], self.drive.params.reflected_coulomb, self.encoders.rad_per_count,
+                self.drive.coupling)
         self.pid = JointPid(gains, self.period)
         self.lower, self.upper = model.limits.lower, model.limits.upper
         self.stats = LoopStatistics()
@@ -360,6 +366,8 @@ class DriverCore:
         q_meas, qd_meas = coupling.solve(phi), coupling.solve(phid)
         reference, reference_velocity, feedforward = self._reference(t, q_meas)
         torque = self.pid.update(reference, reference_velocity, q_meas, qd_meas, feedforward)
+        if self.friction_compensation.active:
+            torque = [a + b for a, b in zip(torque, self.friction_compensation.torque(reference, phi))]
         self.sim.step(drive.step(torque, q_true, qd_true))
         measurement = Measurement(t, self.stamp_ns(), q_meas, qd_meas, torque, (q_true, qd_true))
         with self._lock:
