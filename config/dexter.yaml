@@ -148,11 +148,12 @@ transmission:
   # longer than the goal time, and the move ABORTs. The servo adds towards each motor's
   # own reference (C q_ref) a torque up to its estimate of that motor's friction,
   # motor_coulomb_fraction times k tau_cm: below 1 so that it never drives a motor by
-  # itself (an identification within +-20 % still leaves it under the friction). It is
-  # faded in over full_at_counts encoder counts of motor error, so that it does not
-  # chatter on the last count.
+  # itself (an identification within +-10 % still leaves it under the friction; 0.8
+  # also ends every bench_control move, with final errors up to 0.014 mm against
+  # 0.011 mm at 0.9). It is faded in over full_at_counts encoder counts of motor error,
+  # so that it does not chatter on the last count. 0 switches it off.
   friction_compensation:
-    motor_coulomb_fraction: 0.8
+    motor_coulomb_fraction: 0.9
     full_at_counts: 2.0
 
 # Optional payload at the end effector (driver parameter `payload`, off by default).

@@ -25,10 +25,8 @@ MB = 1024.0 * 1024.0
 
 @pytest.fixture(scope="module")
 def suite(ros):
-    # The rigid transmission: the soak is about the software (no failure, no violation, no leak); with the
-    # cable default the wrist motors' static friction can leave J7 a hair over its 0.002 deg goal
-    # tolerance (issue left open, see README "How this differs from an ideal arm").
-    s = Suite(driver_params={"transmission": "rigid"})
+    # The driver's default, the cable-driven arm: every move must end inside the encoder-space goal tolerance.
+    s = Suite()
     yield s
     codes = s.stop()
     assert set(codes.values()) == {0}, s.output()
