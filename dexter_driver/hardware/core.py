@@ -112,6 +112,7 @@ class DriverCore:
                 servo["friction_compensation"], self.drive.params.reflected_coulomb, self.encoders.rad_per_count,
                 self.drive.coupling)
         self.pid = JointPid(gains, self.period)
+        self._effort_limit = gains.effort_limit.tolist()
         self.lower, self.upper = model.limits.lower, model.limits.upper
         self.stats = LoopStatistics()
         self._lock = threading.Lock()
@@ -366,8 +367,9 @@ class DriverCore:
         q_meas, qd_meas = coupling.solve(phi), coupling.solve(phid)
         reference, reference_velocity, feedforward = self._reference(t, q_meas)
         torque = self.pid.update(reference, reference_velocity, q_meas, qd_meas, feedforward)
-        if self.friction_compensation.active:
-            torque = [a + b for a, b in zip(torque, self.friction_compensation.torque(reference, phi))]
+        if self.friction_compensation.active:  # within the joints' effort limits, as the PID's own output
+            torque = [max(-m, min(m, a + b)) for a, b, m in
+                      zip(torque, self.friction_compensation.torque(reference, phi), self._effort_limit)]
         self.sim.step(drive.step(torque, q_true, qd_true))
         measurement = Measurement(t, self.stamp_ns(), q_meas, qd_meas, torque, (q_true, qd_true))
         with self._lock:
