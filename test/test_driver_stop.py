@@ -140,6 +140,35 @@ def test_a_late_command_takes_over_from_the_braking_reference(model, transmissio
     assert np.abs(np.degrees(finals[1] - finals[0])).max() < 0.05
 
 
+@pytest.mark.parametrize("late", [0.0, 0.05, 0.19])
+def test_a_command_applied_after_its_brake_time_stops_where_it_was_due_to(model, transmission, late):
+    """A command that reaches the core ``late`` s after its stamp (a slow network, an idle fast-mode
+    driver running ahead of its client) stops from its reference at its brake time, not from where
+    the reference would have run on to since: the arm never goes beyond that plus the braking distance."""
+    brake_after = PERIOD + 0.0005
+    core = DriverCore(model, brake_after=brake_after, transmission=transmission)
+    try:
+        for _ in range(50):
+            core.step()
+        start = core.measurement().position.copy()
+        times = PERIOD * np.arange(10)
+        ramp = np.tile(start, (times.size, 1))
+        ramp[:, 0] += 0.4 * times
+        velocity = np.zeros_like(ramp)
+        velocity[:, 0] = 0.4
+        assert core.command(core.time - late, times, ramp.ravel(), velocity.ravel(), np.zeros(ramp.size)) == ""
+        for _ in range(1500):
+            core.step()
+        assert core.watchdog_tripped and not core.tracking
+        braking = 0.4 ** 2 / (2 * model.limits.acceleration[0])
+        held = core.measurement().position[0] - start[0]
+        # Brake due at brake_after, applied at most one millisecond step after it.
+        assert 0.4 * brake_after + braking - np.radians(0.02) < held < 0.4 * (brake_after + 0.001) + braking \
+            + np.radians(0.02)
+    finally:
+        core.close()
+
+
 def test_stop_ramp_is_synchronised_along_the_velocity_direction(model):
     q = model.home.copy()
     v = np.array([0.3, -0.2, 0.1, 0.0, 0.4, -0.4, 0.5, 0.1])

@@ -25,7 +25,6 @@ truth, which the real arm cannot measure).
 """
 
 import threading
-from dataclasses import dataclass
 
 import numpy as np
 
@@ -36,18 +35,9 @@ from .friction_compensation import MotorFrictionCompensation
 from .measurement import Measurement
 from .pid import JointPid, PidGains
 from .reference import Horizon, stop_ramp, validate_horizon
-from .requests import Hold, Stop, Track
+from .requests import Hold, LoopStatistics, Stop, Track
 from .sim import ArmSimulation
 from .transmission import Transmission, TransmissionModel
-
-
-@dataclass
-class LoopStatistics:
-    """Diagnostics of the servo loop."""
-
-    watchdog_trips: int = 0
-    refused_commands: int = 0
-    last_refusal: str = ""
 
 
 class DriverCore:
@@ -305,8 +295,11 @@ class DriverCore:
         self.braking = False
 
     def _brake(self, t):
-        """Commands overdue: a controlled stop from the reference at ``t``, along its path."""
-        position, velocity, effort = self._horizon.state_at(t)
+        """Commands overdue: a controlled stop along the path from the reference at ``t``, the first step
+        past ``_brake_at``. A command applied after its brake was due (it came late) stops from its
+        reference one period past that, not from where it would have run on to by ``t``: the arm never
+        goes further than the commanded path to then plus the braking distance."""
+        position, velocity, effort = self._horizon.state_at(min(t, self._brake_at + self.period))
         self._horizon = stop_ramp(t, np.array(position), np.array(velocity), np.array(effort),
                                   self.model.limits.acceleration, self.lower, self.upper, 4.0 * self.period,
                                   dynamics=self.sim.inverse_dynamics)
