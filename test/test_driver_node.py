@@ -110,10 +110,14 @@ def test_out_of_limit_and_non_finite_references_are_refused(states, client, bad)
     servo_command(client, states, target, mode=JointCommand.MODE_TRACK)
     wait_sim_time(states, 0.5)
     assert np.abs(np.degrees(np.array(states[-1].position) - start)).max() < 0.05
-    wait_until(lambda: any(v.key == "refused_commands" and int(v.value) > 0
-                           for d in diagnostics for s in d.status for v in s.values), 10, what="diagnostics")
-    last = [v.value for s in diagnostics[-1].status for v in s.values if v.key == "last_refusal"][0]
-    assert ("outside the joint limits" in last) if bad == "limit" else ("non-finite" in last)
+    # Wait for a report of this refusal: the counts are the driver's since its start (the other case
+    # may have been refused already), and a report published before the refusal still names the old one.
+    expected = "outside the joint limits" if bad == "limit" else "non-finite"
+    wait_until(lambda: any(v.key == "last_refusal" and expected in v.value
+                           for d in diagnostics for s in d.status for v in s.values), 10,
+               what=f"a diagnostics report of the refusal ({expected!r})")
+    refused = [int(v.value) for s in diagnostics[-1].status for v in s.values if v.key == "refused_commands"]
+    assert refused and refused[0] > 0
 
 
 def test_stop_holds(states, client):
