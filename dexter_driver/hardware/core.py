@@ -15,7 +15,9 @@ Two transmissions (:class:`Transmission`), chosen once at construction:
   joint torques become motor torques ``u = C^-T tau`` and the cables' torques
   drive PyBullet's links. At rest the cables carry ``u``, so the links feel
   ``C^T u = tau``: the holding torque and the feed-forward stay joint torques
-  (gravity at the joint), exactly as on the rigid arm.
+  (gravity at the joint), exactly as on the rigid arm. The servo also makes up
+  most of each motor's Coulomb friction (:mod:`.friction_compensation`), which
+  would otherwise stall the wrist a few counts off its goal.
 
 Either way a :class:`Measurement` holds what the real driver could know (the
 encoder values) and, apart, the true link state of the simulation (ground
@@ -23,28 +25,19 @@ truth, which the real arm cannot measure).
 """
 
 import threading
-from dataclasses import dataclass
 
 import numpy as np
 
 from dexter_model import transmission_statics
 
 from .encoder import Encoders
+from .friction_compensation import MotorFrictionCompensation
 from .measurement import Measurement
 from .pid import JointPid, PidGains
 from .reference import Horizon, stop_ramp, validate_horizon
-from .requests import Hold, Stop, Track
+from .requests import Hold, LoopStatistics, Stop, Track
 from .sim import ArmSimulation
 from .transmission import Transmission, TransmissionModel
-
-
-@dataclass
-class LoopStatistics:
-    """Diagnostics of the servo loop."""
-
-    watchdog_trips: int = 0
-    refused_commands: int = 0
-    last_refusal: str = ""
 
 
 class DriverCore:
@@ -105,7 +98,11 @@ class DriverCore:
         self.drive = TransmissionModel.from_config(model.config, self.period) if cable else None
         if cable:
             self.step = self._step_cable
+            self.friction_compensation = MotorFrictionCompensation.from_config(
+                servo["friction_compensation"], self.drive.params.reflected_coulomb, self.encoders.rad_per_count,
+                self.drive.coupling)
         self.pid = JointPid(gains, self.period)
+        self._effort_limit = gains.effort_limit.tolist()
         self.lower, self.upper = model.limits.lower, model.limits.upper
         self.stats = LoopStatistics()
         self._lock = threading.Lock()
@@ -298,8 +295,11 @@ class DriverCore:
         self.braking = False
 
     def _brake(self, t):
-        """Commands overdue: a controlled stop from the reference at ``t``, along its path."""
-        position, velocity, effort = self._horizon.state_at(t)
+        """Commands overdue: a controlled stop along the path from the reference at ``t``, the first step
+        past ``_brake_at``. A command applied after its brake was due (it came late) stops from its
+        reference one period past that, not from where it would have run on to by ``t``: the arm never
+        goes further than the commanded path to then plus the braking distance."""
+        position, velocity, effort = self._horizon.state_at(min(t, self._brake_at + self.period))
         self._horizon = stop_ramp(t, np.array(position), np.array(velocity), np.array(effort),
                                   self.model.limits.acceleration, self.lower, self.upper, 4.0 * self.period,
                                   dynamics=self.sim.inverse_dynamics)
@@ -360,6 +360,9 @@ class DriverCore:
         q_meas, qd_meas = coupling.solve(phi), coupling.solve(phid)
         reference, reference_velocity, feedforward = self._reference(t, q_meas)
         torque = self.pid.update(reference, reference_velocity, q_meas, qd_meas, feedforward)
+        if self.friction_compensation.active:  # within the joints' effort limits, as the PID's own output
+            torque = [max(-m, min(m, a + b)) for a, b, m in
+                      zip(torque, self.friction_compensation.torque(reference, phi), self._effort_limit)]
         self.sim.step(drive.step(torque, q_true, qd_true))
         measurement = Measurement(t, self.stamp_ns(), q_meas, qd_meas, torque, (q_true, qd_true))
         with self._lock:
