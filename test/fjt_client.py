@@ -91,8 +91,6 @@ class GoalRun:
                 self.request_result()
         return self
 
-    def feedback_stamps(self):
-        return np.array([f.header.stamp.sec + 1e-9 * f.header.stamp.nanosec for f in self.feedback])
 
 
 class TrajectoryClient:
@@ -113,8 +111,20 @@ class TrajectoryClient:
         self.action = action
         # Feedback comes at 50 Hz of sim time, several hundred per wall second in fast mode: keep up to 100.
         self.client = ActionClient(client.node, FollowJointTrajectory, action, feedback_sub_qos_profile=topics.STATUS)
+        # Every feedback message the server publishes, as a subscriber of its own sees them: rclpy's client
+        # forgets a goal's feedback callback once the result is in, and on a loaded machine the feedback
+        # topic can lag the result service, so run.feedback may miss the last messages.
+        self.published = client.collect(FollowJointTrajectory.Impl.FeedbackMessage, f"{action}/_action/feedback",
+                                        depth=100000)
         if not self.client.wait_for_server(timeout_sec=60.0):
             raise TimeoutError(f"no action server {action}")
+
+    def feedback_of(self, run):
+        """The feedback published for the goal of ``run`` (all of it, see ``published``), in order."""
+        if run.handle is None:
+            return []
+        uuid = bytes(run.handle.goal_id.uuid)
+        return [m.feedback for m in list(self.published) if bytes(m.goal_id.uuid) == uuid]
 
     def goal(self, trajectory, path_tolerance=(), goal_tolerance=(), goal_time_tolerance=0.0):
         """A goal message; ``goal_time_tolerance`` in s (-1 = no limit)."""

@@ -26,7 +26,10 @@ MB = 1024.0 * 1024.0
 @pytest.fixture(scope="module")
 def suite(ros):
     # The driver's default, the cable-driven arm: every move must end inside the encoder-space goal tolerance.
-    s = Suite()
+    # A long lockstep budget: on a loaded machine a state's command may come later than the default 0.5 s of
+    # wall time, the driver would step on without it and the watchdog abort the move; the promise is for
+    # commands that come.
+    s = Suite(driver_params={"lockstep_timeout": 10.0})
     yield s
     codes = s.stop()
     assert set(codes.values()) == {0}, s.output()

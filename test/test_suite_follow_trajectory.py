@@ -90,15 +90,21 @@ def test_a_moveit_style_goal_succeeds_with_feedback_at_50_hz(fjt, client):
     assert run.result.error_code == Result.SUCCESSFUL and "goal reached" in run.result.error_string
     # Default goal tolerance (config: 0.002 deg per joint) met at the end; still there while holding.
     np.testing.assert_allclose(np.degrees(measured(client)), np.degrees(q1), atol=0.01)
-    stamps = run.feedback_stamps()
+    # What the server published (a loaded client may still be receiving it after the result).
+    wait_until(lambda: len(fjt.feedback_of(run)) >= 100, 30, what="100 feedback messages of the 2 s goal")
+    feedback = fjt.feedback_of(run)
+    stamps = np.array([f.header.stamp.sec + 1e-9 * f.header.stamp.nanosec for f in feedback])
     rate = (len(stamps) - 1) / (stamps[-1] - stamps[0])
-    assert len(stamps) >= 100 and rate >= 20.0 and np.diff(stamps).max() <= 0.05 + 1e-9
-    for f in run.feedback:
+    assert rate >= 20.0 and np.diff(stamps).max() <= 0.05 + 1e-9
+    # The action client delivered the same messages, in order, as far as it got before the result.
+    assert [f.header.stamp for f in run.feedback] == [f.header.stamp for f in feedback[:len(run.feedback)]]
+    for f in feedback:
         assert list(f.joint_names) == NAMES
         np.testing.assert_allclose(np.subtract(f.desired.positions, f.actual.positions), f.error.positions,
                                    atol=1e-12)
     # The reference passes through the given points: the last desired equals the goal.
-    np.testing.assert_allclose(run.feedback[-1].desired.positions, q1, atol=1e-9)
+    wait_until(lambda: np.allclose(fjt.feedback_of(run)[-1].desired.positions, q1, atol=1e-9), 30,
+               what="the last feedback, at the goal")
     print(f"\nFollowJointTrajectory: accept round trip {run.accept_round_trip_ms:.1f} ms (wall), 2 s trajectory "
           f"-> result after {run.result_round_trip_ms:.0f} ms (wall, fast mode), feedback {rate:.1f} Hz of sim "
           f"time ({len(stamps)} messages)")

@@ -38,13 +38,14 @@ def run_sequence(transmission="cable"):
         suite.wait_ready(client)
         answers = [move_arm_q(client, Q_MOVE)]
         p, elbow = cartesian(C_GOAL)
-        answers.append(client.call(MoveArmC, "/dexter/move_arm_c", MoveArmC.Request(p=p, elbow=elbow, velocity=1.0,
-                                                                                    wait=True)))
+        answers.append(client.call(MoveArmC, "/dexter/move_arm_c",
+                                   MoveArmC.Request(p=p, elbow=elbow, velocity=1.0, wait=True), timeout=300.0))
         p, elbow = cartesian(C7_GOAL)
         answers.append(client.call(MoveArmC7, "/dexter/move_arm_c7", MoveArmC7.Request(
-            p=p, elbow=elbow, j0=float(np.degrees(C7_GOAL[0])), velocity=0.7, wait=True)))
-        answers.append(client.call(MoveArmQ, "/dexter/move_arm_q", MoveArmQ.Request(q=MODEL.to_user(HOME).tolist(),
-                                                                                    velocity=0.6, wait=True)))
+            p=p, elbow=elbow, j0=float(np.degrees(C7_GOAL[0])), velocity=0.7, wait=True), timeout=300.0))
+        answers.append(client.call(MoveArmQ, "/dexter/move_arm_q",
+                                   MoveArmQ.Request(q=MODEL.to_user(HOME).tolist(), velocity=0.6, wait=True),
+                                   timeout=300.0))
         assert all(a.success for a in answers), [a.message for a in answers]
         final = client.call(ReadArmQ, "/dexter/read_arm_q")
         observed = {(m.header.stamp.sec, m.header.stamp.nanosec): tuple(m.position) for m in states}
