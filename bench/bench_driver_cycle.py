@@ -227,7 +227,7 @@ def main():
     for rate in rates:
         res = node_res[rate]
         c = stats_us(res["tf"][0])
-        rows.append([f"{rate:.0f} Hz", f"1/{res['tf_every']}", f"{c[0]:.1f}", f"{c[1]:.1f}",
+        rows.append([label(rate), f"1/{res['tf_every']}", f"{c[0]:.1f}", f"{c[1]:.1f}",
                      f"{c[0] / res['tf_every']:.2f}"])
     print(table(["rate", "every", "CPU p50 us", "CPU p99 us", "amortised us/cycle"], rows))
 
