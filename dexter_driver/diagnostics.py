@@ -56,6 +56,7 @@ class LoopDiagnostics:
             "real_time_factor": f"{(steps - last_steps) * core.period / elapsed:.3f}",
             "loop_cpu_us_per_step": f"{1e6 * (cpu - last_cpu) / window:.1f}",
             "overruns": str(pacer.overruns),
+            "lockstep_timeouts": str(loop.lockstep_timeouts),
             "skipped_periods": str(pacer.skipped),
             "watchdog_trips": str(stats.watchdog_trips),
             "refused_commands": str(stats.refused_commands),

@@ -26,7 +26,7 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from dexter_common import topics
-from dexter_common.conversions import ns_to_stamp, transform_to_pose_msg
+from dexter_common.conversions import ns_to_stamp, stamp_to_ns, transform_to_pose_msg
 from dexter_common.rcl_wait import EntityWaitSet, take_message
 from dexter_interfaces.msg import JointCommand
 from dexter_model.kernel import FusedKernel
@@ -89,6 +89,8 @@ class ServoLoop:
                            steps_per_wakeup=settings.steps_per_wakeup or self.decimation)
         #: CPU time of the loop thread: physics + PID + publishing, without the waits, s.
         self.cpu_s = 0.0
+        #: States whose command did not come within ``lockstep_timeout`` (fast mode): stepped past without it.
+        self.lockstep_timeouts = 0
         self._running = True
         self._thread = threading.Thread(target=self._loop, name="servo-loop", daemon=True)
 
@@ -147,17 +149,27 @@ class ServoLoop:
             self._take_commands()
         if not self._commanded() or self.core.watchdog_tripped:
             return  # no motion, or its commands are lost: the core brakes to a stop on its own
-        # The controller answers this state (the first one after the request when a motion starts).
         wanted = self.epoch_ns + m.stamp_ns
+        if self._starts_after(wanted):
+            return
         deadline = time.monotonic() + self.settings.lockstep_timeout
         while self._running and self.gate.last_stamp_ns < wanted and self._commanded():
             remaining = deadline - time.monotonic()
             if remaining <= 0.0:
+                self.lockstep_timeouts += 1
                 self.gate.last_final_hold = self.book.last_closed_id()  # lost: do not wait for it again
                 break
             self._wait_set.wait(min(remaining, 0.01) * 1e9)
             self._take_commands()
         self._wait_for_end()
+
+    def _starts_after(self, stamp_ns):
+        """True when the running motion's request carries the state stamped ``stamp_ns`` (or a later one):
+        the controller starts a motion at the first state after its request and owes this one no command.
+        (The request may carry the very state this loop has just published: one read while the loop was
+        between publishing it and looking for a motion.)"""
+        current = self.book.current()
+        return current is not None and current[1] is not None and stamp_to_ns(current[1].stamp) >= stamp_ns
 
     def _commanded(self):
         """True while the controller owes this state a command: a motion runs, or one has just ended
