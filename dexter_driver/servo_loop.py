@@ -150,7 +150,7 @@ class ServoLoop:
         if not self._commanded() or self.core.watchdog_tripped:
             return  # no motion, or its commands are lost: the core brakes to a stop on its own
         wanted = self.epoch_ns + m.stamp_ns
-        if self._starts_after(wanted):
+        if self._starts_after(wanted) and not self._final_hold_owed():
             return
         deadline = time.monotonic() + self.settings.lockstep_timeout
         while self._running and self.gate.last_stamp_ns < wanted and self._commanded():
@@ -167,7 +167,8 @@ class ServoLoop:
         """True when the running motion's request carries the state stamped ``stamp_ns`` (or a later one):
         the controller starts a motion at the first state after its request and owes this one no command.
         (The request may carry the very state this loop has just published: one read while the loop was
-        between publishing it and looking for a motion.)"""
+        between publishing it and looking for a motion, or while it waited there for the final hold of the
+        motion before, which it still waits for.)"""
         current = self.book.current()
         return current is not None and current[1] is not None and stamp_to_ns(current[1].stamp) >= stamp_ns
 
@@ -175,8 +176,10 @@ class ServoLoop:
         """True while the controller owes this state a command: a motion runs, or one has just ended
         with a status after which the controller sends a final hold not yet applied (the status and
         the hold travel on different topics, in either order)."""
-        if self.book.lockstep_active():
-            return True
+        return self.book.lockstep_active() or self._final_hold_owed()
+
+    def _final_hold_owed(self):
+        """True while the motion that ended last (succeeded or aborted) has not had its final hold applied."""
         closed, state = self.book.last_closed()
         return (closed != 0 and state in (MotionState.SUCCEEDED, MotionState.ABORTED)
                 and self.gate.last_final_hold != closed)
