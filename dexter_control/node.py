@@ -5,7 +5,6 @@ import sys
 from collections import OrderedDict
 
 import numpy as np
-from rclpy.event_handler import SubscriptionEventCallbacks
 from rclpy.node import Node
 from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import JointState
@@ -62,9 +61,10 @@ class ControllerNode(Node):
         self.create_subscription(PlannedTrajectory, topics.PLANNED_TRAJECTORY, self._on_trajectory, topics.RELIABLE)
         self.create_subscription(MotionRequest, topics.MOTION_REQUEST, self._on_request, topics.RELIABLE)
         self.state_writers = PublisherWatch()
-        self.state_sub = self.create_subscription(
-            JointState, topics.JOINT_STATES, self._on_state, 1,
-            event_callbacks=SubscriptionEventCallbacks(matched=self._on_state_matched))
+        self.state_sub = self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, 1)
+        # A publisher that went away (its count fell) is noticed on a timer: rclpy's matched-event callback
+        # can fail to convert its argument while the node shuts down.
+        self.create_timer(0.2, self._watch_state_publishers)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, topics.STREAM_DEPTH)
         self.create_timer(1.0, self._publish_diagnostics)
         self.get_logger().info(f"Dexter controller up: {p.mode}")
@@ -154,9 +154,8 @@ class ControllerNode(Node):
         self.early_trajectories.clear()
         self.unchecked.clear()
 
-    def _on_state_matched(self, info):
-        if info.current_count_change < 0:
-            self.state_writers.lost(info.current_count)
+    def _watch_state_publishers(self):
+        self.state_writers.lost(self.state_sub.get_publisher_count())
 
     def _on_state(self, msg):
         self.latest_state = msg
