@@ -6,18 +6,20 @@ Four measurements, all in this process:
    timed per call: CPU time of this thread (``time.thread_time_ns``) and
    wall time (``time.perf_counter_ns``); median, p99, mean. A breakdown times
    the parts of a step on their own (same calls, separate loops).
-2. ``ServoLoop.publish_state`` (JointState + PoseStamped + Clock built and
-   published, with the fused-kernel FK), which the node runs once every
-   ``control_rate_hz / state_rate_hz`` steps: timed per call, with nobody
-   subscribed, after the node's loop thread has been stopped; and the /tf
-   publication (``TfPublisher.publish``) it adds every ``state_rate_hz /
-   tf_rate_hz`` calls.
+2. ``ServoLoop.publish_state``, which the node runs once every
+   ``control_rate_hz / state_rate_hz`` steps, timed per call after the node's
+   loop thread has been stopped: JointState + Clock (nobody subscribes to the
+   optional streams, the suite's case), and as if someone listened to them all
+   (+ ee_pose and ground truth, two fused-kernel FKs); and the /tf publication
+   (``TfPublisher.publish``) added every ``state_rate_hz / tf_rate_hz`` calls
+   while /tf is listened to.
 3. The real ``DriverNode`` (rclpy in-process, executor spun in a background
    thread, ``mode:=fast fast_idle_rtf:=-1`` = unpaced): its own counters
    ``loop_cpu_s`` (CPU of the loop thread without the waits) and
    ``core.steps`` are read every wall second; the figure is
    ``d loop_cpu_s / d steps`` per 1-s window, median over the windows
-   (target <= 50 us per cycle at 1 kHz).
+   (target <= 50 us per cycle at 1 kHz). Once more at 1 kHz with a node of this
+   process subscribed to every optional stream.
 4. The same node in ``mode:=realtime`` (the default) at 1000 Hz, paced to the
    wall clock: the same counters (the loop's CPU then includes the system
    calls of its pacing sleeps).
@@ -106,9 +108,27 @@ def label(key):
     return f"{key[0]} {key[1]:.0f} Hz"
 
 
-def bench_node(rate, windows, publish_calls, mode="fast", transmission="cable"):
+def listen_to_everything(node):
+    """A second node in this process subscribing to every optional stream of the driver (never spun:
+    the messages are delivered and queued, which is what the publisher pays for)."""
+    from geometry_msgs.msg import PoseStamped
+    from sensor_msgs.msg import JointState
+    from tf2_msgs.msg import TFMessage
+
+    import rclpy
+    from dexter_common import topics
+
+    listener = rclpy.create_node("bench_listener", namespace=node.get_namespace(), context=node.context)
+    for msg_type, topic in ((PoseStamped, topics.EE_POSE), (JointState, topics.GROUND_TRUTH_JOINT_STATES),
+                            (PoseStamped, topics.GROUND_TRUTH_EE_POSE), (TFMessage, topics.TF)):
+        listener.create_subscription(msg_type, topic, lambda _: None, topics.TF_QOS if topic == topics.TF else 10)
+    return listener
+
+
+def bench_node(rate, windows, publish_calls, mode="fast", transmission="cable", listeners=False):
     """Run the real DriverNode (fast: unpaced; realtime: paced to the wall clock); per-window us/cycle from
-    its counters, then time ServoLoop.publish_state."""
+    its counters, then time ServoLoop.publish_state. ``listeners``: someone subscribes to every optional
+    stream (ee_pose, ground truth, /tf), which the driver then publishes too."""
     import rclpy
     from rclpy.executors import SingleThreadedExecutor
 
@@ -116,16 +136,19 @@ def bench_node(rate, windows, publish_calls, mode="fast", transmission="cable"):
 
     rclpy.init(args=["--ros-args", "--log-level", "warn", "-p", f"mode:={mode}", "-p", "fast_idle_rtf:=-1.0",
                      "-p", f"control_rate_hz:={rate:.1f}", "-p", f"transmission:={transmission}"])
-    node = executor = spinner = None
+    node = executor = spinner = listener = None
     result = {}
     try:
         node = DriverNode()
+        if listeners:
+            listener = listen_to_everything(node)
         executor = SingleThreadedExecutor()
         executor.add_node(node)
         spinner = threading.Thread(target=executor.spin, name="bench-node-executor", daemon=True)
         spinner.start()
         # The driver's own helper nodes (servo, read server) are not foreign. Also the warm-up of the loop.
-        others = [name for name in other_nodes(node, settle_s=1.0) if not name.startswith("/dexter/dexter_driver")]
+        others = [name for name in other_nodes(node, settle_s=1.0)
+                  if not name.startswith("/dexter/dexter_driver") and name != "/dexter/bench_listener"]
         samples = []
         for _ in range(windows + 1):
             samples.append((time.perf_counter(), node.core.steps, node.loop.cpu_s, time.process_time()))
@@ -142,6 +165,7 @@ def bench_node(rate, windows, publish_calls, mode="fast", transmission="cable"):
         result["foreign"] = others
         result["decimation"] = node.loop.decimation
         result["loop_thread_alive"] = node.loop.alive
+        result["streams"] = node.loop.optional_streams()
         # Stop the loop thread, then time the state publication alone from this thread.
         node.loop.halt(timeout=5.0)
         m = node.core.measurement()
@@ -149,6 +173,11 @@ def bench_node(rate, windows, publish_calls, mode="fast", transmission="cable"):
         for _ in range(200):
             node.loop.publish_state(m)
         result["publish"] = time_calls(lambda: node.loop.publish_state(m), publish_calls)
+        looked_up = node.loop._listeners
+        node.loop._listeners = lambda: {key: True for key in looked_up()}  # as if everything were listened to
+        node.loop._listened = node.loop._listeners()
+        result["publish_all"] = time_calls(lambda: node.loop.publish_state(m), publish_calls)
+        del node.loop._listeners
         result["fk"] = time_calls(lambda: fk(m.values[0]), publish_calls)
         stamp = node.loop._state_msg.header.stamp
         result["tf"] = time_calls(lambda: node.tf.publish(stamp, m.values[0]), publish_calls)
@@ -158,6 +187,8 @@ def bench_node(rate, windows, publish_calls, mode="fast", transmission="cable"):
             executor.shutdown(timeout_sec=2.0)
         if spinner is not None:
             spinner.join(timeout=2.0)
+        if listener is not None:
+            listener.destroy_node()
         if node is not None:
             node.close()
             node.destroy_node()
@@ -192,6 +223,7 @@ def main():
         core_res[key] = (cpu, wall)
     for key in rates:
         node_res[key] = bench_node(key[1], windows, publish_calls, transmission=key[0])
+    listened = {t: bench_node(1000.0, windows, publish_calls, transmission=t, listeners=True) for t in TRANSMISSIONS}
     realtime = bench_node(1000.0, windows, publish_calls, mode="realtime")
 
     print("1. DriverCore.step() alone (physics + encoders + reference + PID), per call")
@@ -209,17 +241,19 @@ def main():
     rows.append(["sum of parts"] + [f"{sum(breakdown[r].values()):.1f}" for r in rates])
     print(table(["part"] + [label(r) for r in rates], rows))
 
-    print("\n2. ServoLoop.publish_state (JointState + PoseStamped + Clock + model.fk), no subscriber, per call")
+    print("\n2. ServoLoop.publish_state per call: joint_states + /clock (nobody listens to the optional streams),"
+          " and with ee_pose + ground truth (2 model.fk) as if listened to")
     rows = []
     for rate in rates:
         res = node_res[rate]
         c, w = stats_us(res["publish"][0]), stats_us(res["publish"][1])
+        everything = stats_us(res["publish_all"][0])
         fk = stats_us(res["fk"][0])
         dec = res["decimation"]
-        rows.append([label(rate), f"1/{dec}", f"{c[0]:.1f}", f"{c[1]:.1f}", f"{w[0]:.1f}", f"{fk[0]:.1f}",
-                     f"{c[0] / dec:.1f}"])
-    print(table(["rate", "every", "CPU p50 us", "CPU p99 us", "wall p50 us", "of which fk p50 us",
-                      "amortised us/cycle"], rows))
+        rows.append([label(rate), f"1/{dec}", f"{c[0]:.1f}", f"{c[1]:.1f}", f"{w[0]:.1f}", f"{c[0] / dec:.1f}",
+                     f"{everything[0]:.1f}", f"{fk[0]:.1f}", f"{everything[0] / dec:.1f}"])
+    print(table(["rate", "every", "CPU p50 us", "CPU p99 us", "wall p50 us", "amortised us/cycle",
+                 "listened: CPU p50 us", "fk p50 us", "listened: amortised us/cycle"], rows))
     print("   (publish_state also publishes /tf every few calls; its per-call figures are the p50 of the calls"
           " without it)")
     print("\n   TfPublisher.publish (8 link transforms from the measured state, TFMessage), no subscriber, per call")
@@ -248,8 +282,20 @@ def main():
         summary.append((rate, med))
         if res["foreign"]:
             print(f"   note: other nodes seen in domain {domain}: {res['foreign']}")
+    for t in TRANSMISSIONS:
+        res = listened[t]
+        us = [w["us_per_cycle"] for w in res["windows"]]
+        sps = [w["steps_per_s"] for w in res["windows"]]
+        proc = [w["process_cpu_us_per_cycle"] for w in res["windows"]]
+        rows.append([f"{t} 1000 Hz, all streams listened", len(us), f"{np.median(us):.1f}", f"{min(us):.1f}",
+                     f"{max(us):.1f}", f"{np.median(sps):.0f}", f"{np.median(sps) / 1000.0:.2f}",
+                     f"{np.median(proc):.1f}", "-"])
     print(table(["rate", "windows", "us/cycle median", "min", "max", "steps/s", "RTF",
                       "process CPU us/cycle", "core p50 + publish/N"], rows))
+    print("   (the driver publishes ee_pose, the ground truth and /tf only while someone subscribes; the suite's own"
+          " nodes do not, so the first rows are its normal case)")
+    print("   optional streams published, all listened: " + "; ".join(
+        f"{t}: {', '.join(listened[t]['streams']) or 'none'}" for t in TRANSMISSIONS))
     print("   (us/cycle = CPU of the loop thread per step incl. amortised publishing; process CPU includes the"
           " executor thread and DDS threads)")
     print("   per-window us/cycle:")

@@ -155,6 +155,15 @@ transmission:
   friction_compensation:
     motor_coulomb_fraction: 0.9
     full_at_counts: 2.0
+  # A controlled stop (the stop service, lost commands) fades its deceleration out
+  # linearly over this time instead of ending it at the joints' limits: a deceleration
+  # that ends at once is a step of acceleration, and the links, carried on in it by the
+  # cables, ring back toward where the stop began (0.13 mm at the encoders, 0.42 mm at
+  # the true tip, from full speed). A fade lasting one period of the lowest coupled
+  # mode (9.5 Hz at home, bench_fidelity) leaves that mode nearly at rest; it runs
+  # taper^2 / 24 s of the start velocity per second of braking further (0.4 mm of a
+  # 116 mm stop from 455 mm/s). The rigid arm (driver section) has none.
+  stop_taper_s: 0.105
 
 # Optional payload at the end effector (driver parameter `payload`, off by default).
 payload:

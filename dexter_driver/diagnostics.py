@@ -63,6 +63,7 @@ class LoopDiagnostics:
             "last_refusal": stats.last_refusal,
             "read_server": f"process {supervisor.pid}" if supervisor is not None else "node",
             "read_server_restarts": str(restarts),
+            "optional_streams": ", ".join(loop.optional_streams()) or "none (nobody subscribes)",
         }
         if drops is not None:
             values.update(drops.values())

@@ -11,6 +11,14 @@ With each state it publishes the simulation's true link state on
 ``ground_truth/joint_states`` and ``ground_truth/ee_pose`` (a simulation
 privilege: the real arm measures only its motor encoders).
 
+``joint_states`` and ``/clock`` are always published (the controller and every
+sim-time node need them). ``ee_pose``, the ground truth and ``/tf`` are
+published only while someone subscribes to them, as image_transport does for
+images nobody watches: they cost about half of the loop's publishing, and
+nothing in the suite reads them. Who listens is looked up every
+``LISTENER_REFRESH_STATES`` states (0.1 s of sim time at 250 Hz), so a new
+subscriber gets them from at most that many states after it has matched.
+
 ``joint_command`` is taken by this thread itself, from a node of its own that
 no executor spins: no hand-over between threads from a state to the command
 answering it.
@@ -36,6 +44,9 @@ from .pacing import Pacer
 
 #: Node name of the servo loop's own node (takes joint_command).
 SERVO_NODE_NAME = "dexter_driver_servo"
+
+#: States between two looks at who subscribes to the optional streams (ee_pose, ground truth, /tf).
+LISTENER_REFRESH_STATES = 25
 
 
 class ServoLoop:
@@ -80,6 +91,9 @@ class ServoLoop:
         self._truth_pose_msg = PoseStamped()
         self._truth_pose_msg.header.frame_id = self._pose_msg.header.frame_id
         self.tf = tf
+        #: Published states; the optional streams' listeners are looked up every LISTENER_REFRESH_STATES.
+        self.states = 0
+        self._listened = {}
         self._servo_node = rclpy.create_node(SERVO_NODE_NAME, namespace=node.get_namespace(), context=node.context)
         self._command_sub = self._servo_node.create_subscription(JointCommand, topics.JOINT_COMMAND, gate.apply,
                                                                  topics.RELIABLE)
@@ -210,29 +224,50 @@ class ServoLoop:
         msg.velocity = array.array("d", velocity)
         msg.effort = array.array("d", effort)
         self.joint_state_pub.publish(msg)
-        pose = self._pose_msg
-        pose.header.stamp = stamp
-        transform_to_pose_msg(self.kinematics.fk(position), pose.pose)
-        self.ee_pose_pub.publish(pose)
-        if m.truth is not None:
-            self._publish_truth(m, stamp)
         if self.clock_pub is not None:
             self.clock_pub.publish(Clock(clock=stamp))
-        if self.tf is not None:
+        if self.states % LISTENER_REFRESH_STATES == 0:
+            self._listened = self._listeners()
+        self.states += 1
+        listened = self._listened
+        if listened["ee_pose"]:
+            pose = self._pose_msg
+            pose.header.stamp = stamp
+            transform_to_pose_msg(self.kinematics.fk(position), pose.pose)
+            self.ee_pose_pub.publish(pose)
+        if m.truth is not None and (listened["truth_state"] or listened["truth_pose"]):
+            self._publish_truth(m, stamp, listened)
+        if listened["tf"]:
             self.tf.maybe_publish(stamp, position)
 
-    def _publish_truth(self, m, stamp):
-        """The true link angles and rates (no effort: the encoders' message carries the applied torques)."""
-        msg = self._truth_msg
-        msg.header.stamp = stamp
+    def _listeners(self):
+        """Which optional streams have a subscriber now (matched publishers' subscription counts)."""
+        return {"ee_pose": self.ee_pose_pub.get_subscription_count() > 0,
+                "truth_state": self.truth_state_pub.get_subscription_count() > 0,
+                "truth_pose": self.truth_pose_pub.get_subscription_count() > 0,
+                "tf": self.tf is not None and self.tf.tf_pub.get_subscription_count() > 0}
+
+    def optional_streams(self):
+        """Topics of the optional streams published at the moment (each while it has a subscriber)."""
+        publishers = {"ee_pose": self.ee_pose_pub, "truth_state": self.truth_state_pub,
+                      "truth_pose": self.truth_pose_pub, "tf": self.tf.tf_pub if self.tf is not None else None}
+        return [publishers[key].topic_name for key, on in self._listened.items() if on]
+
+    def _publish_truth(self, m, stamp, listened):
+        """The true link angles and rates (no effort: the encoders' message carries the applied torques)
+        and the true end-effector pose, each if listened to."""
         position, velocity = m.truth
-        msg.position = array.array("d", position)
-        msg.velocity = array.array("d", velocity)
-        self.truth_state_pub.publish(msg)
-        pose = self._truth_pose_msg
-        pose.header.stamp = stamp
-        transform_to_pose_msg(self.kinematics.fk(position), pose.pose)
-        self.truth_pose_pub.publish(pose)
+        if listened["truth_state"]:
+            msg = self._truth_msg
+            msg.header.stamp = stamp
+            msg.position = array.array("d", position)
+            msg.velocity = array.array("d", velocity)
+            self.truth_state_pub.publish(msg)
+        if listened["truth_pose"]:
+            pose = self._truth_pose_msg
+            pose.header.stamp = stamp
+            transform_to_pose_msg(self.kinematics.fk(position), pose.pose)
+            self.truth_pose_pub.publish(pose)
 
     @property
     def alive(self):

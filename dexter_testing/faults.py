@@ -69,14 +69,16 @@ def path_length_mm(tips, dead_band_mm=0.01):
     return length
 
 
-def ramp_distance_mm(q, qd, brake_after_s):
+def ramp_distance_mm(q, qd, brake_after_s, transmission="rigid"):
     """End-effector path length (mm) of the driver's controlled stop from state ``(q, qd)``: the reference
-    runs on at ``qd`` for ``brake_after_s``, then brakes, all joints synchronised at their limits."""
+    runs on at ``qd`` for ``brake_after_s``, then brakes, all joints synchronised at their limits (the
+    deceleration fading out at the end as the ``transmission``'s stops do)."""
     from dexter_driver.hardware.reference import stop_ramp
+    from dexter_driver.hardware.transmission import stop_taper_s
 
     start = np.asarray(q) + np.asarray(qd) * brake_after_s
     ramp = stop_ramp(0.0, start, np.asarray(qd), np.zeros(MODEL.n), MODEL.limits.acceleration, MODEL.limits.lower,
-                     MODEL.limits.upper, 0.004)
+                     MODEL.limits.upper, 0.004, taper=stop_taper_s(MODEL.config, transmission))
     dense = [ramp.sample(t)[0] for t in np.linspace(0.0, ramp.end_time, 400)]
     path = _tips([q] + dense)
     return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
@@ -146,7 +148,7 @@ def lose_controller(how="kill", mode="fast", hold_s=10.0, transmission="rigid"):
         speed = float(np.linalg.norm(kernel.jacobian(list(q_ref))[:3] @ qd_ref)) * 1000.0
         # What the reference covers from the kill: the arm first closes its tracking lag to it.
         lag = float(np.linalg.norm(_tips([q_ref])[0] - path[0]))
-        ramp = ramp_distance_mm(q_ref, qd_ref, settings.brake_after)
+        ramp = ramp_distance_mm(q_ref, qd_ref, settings.brake_after, transmission)
         distance = np.linalg.norm(path - path[0], axis=1)
         rebound = float(np.max(np.maximum.accumulate(distance) - distance))
         stamps = np.array([stamp_ns(m) for m in after])

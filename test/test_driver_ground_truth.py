@@ -56,3 +56,29 @@ def test_ground_truth_topics_carry_the_true_links_at_the_state_rate(truth_driver
     t = [m for m in truth if stamp_ns(m) in by_pose][-1]  # separate topics: the latest pair that has arrived
     pose = by_pose[stamp_ns(t)].pose.position
     np.testing.assert_allclose([pose.x, pose.y, pose.z], MODEL.fk(np.array(t.position))[:3, 3], atol=1e-9)
+
+
+def test_ee_pose_true_pose_and_tf_are_published_only_while_someone_listens(truth_driver, client):
+    from diagnostic_msgs.msg import DiagnosticArray
+    from tf2_msgs.msg import TFMessage
+
+    from dexter_testing.client import diagnostic_values
+
+    diagnostics = client.collect(DiagnosticArray, "/diagnostics")
+
+    def streams():
+        values = next((v for v in map(diagnostic_values, reversed(diagnostics)) if v is not None), None)
+        return None if values is None else values["optional_streams"]
+
+    optional = ("/dexter/ee_pose", "/dexter/ground_truth/ee_pose", "/tf")
+    # Nobody listens to these (this session's invariants watch ground_truth/joint_states only).
+    wait_until(lambda: streams() is not None and not any(t in streams().split(", ") for t in optional), 30,
+               what="a driver publishing none of the optional streams")
+    poses = client.collect(PoseStamped, "/dexter/ee_pose")
+    wait_until(lambda: len(poses) > 30, 60, what="ee_pose once subscribed")
+    stamps = np.array([stamp_ns(m) for m in poses])
+    assert np.all(np.diff(stamps) == 4_000_000)  # every state from the first one published
+    wait_until(lambda: "/dexter/ee_pose" in streams().split(", "), 30, what="the driver's report of ee_pose")
+    assert "/dexter/ground_truth/ee_pose" not in streams() and "/tf" not in streams().split(", ")
+    frames = client.collect(TFMessage, "/tf")
+    wait_until(lambda: len(frames) > 3, 60, what="/tf once subscribed")

@@ -4,17 +4,18 @@ import numpy as np
 import pytest
 
 from dexter_driver.hardware.core import DriverCore
-from dexter_driver.hardware.reference import stop_ramp
+from dexter_driver.hardware.reference import ramp_profile, stop_duration, stop_ramp
 from dexter_model import RobotModel
 from dexter_model.kernel import FusedKernel
 
 PERIOD = 0.004  # controller period, s
 
 
-# Largest move back toward where the arm was when its commands stopped, m. The cable arm's motors are
-# pulled back by the links' swing on the cables when the stop rings them (0.24 mm at the tip from half
-# speed); the rigid arm's only by the servo's lag.
-REBOUND = {"rigid": 1e-4, "cable": 4e-4}
+# Largest move back toward where the arm was when its commands stopped, m (the issue's 0.1 mm). The
+# rigid arm's comes only from the servo's lag. The cable arm's motors are pulled back by the links'
+# swing on the cables: 0.24 mm at the tip from half speed when the deceleration ended at once, 0.08 mm
+# with the stop's taper (see test_a_stop_tapered_over_the_cable_period_leaves_less_ringing).
+REBOUND = {"rigid": 1e-4, "cable": 1e-4}
 
 
 @pytest.fixture(scope="module")
@@ -80,7 +81,7 @@ def test_lost_commands_brake_along_the_path_without_rebound_then_hold(model, bra
         braking_from = last_stamp + (0.036 if brake_after is None else brake_after)
         q_brake = q0 + v * speed_up(braking_from)[0]
         ramp = stop_ramp(0.0, q_brake, v, np.zeros(8), model.limits.acceleration, model.limits.lower,
-                         model.limits.upper, PERIOD)
+                         model.limits.upper, PERIOD, taper=core.stop_taper)
         coast = [q0 + v * speed_up(t)[0] for t in np.linspace(last_stamp, braking_from, 50)]
         braked = [ramp.sample(t)[0] for t in np.linspace(0.0, ramp.end_time, 200)]
         reference_tips = np.array([kernel.fk(q)[:3, 3] for q in coast + braked])
@@ -160,7 +161,8 @@ def test_a_command_applied_after_its_brake_time_stops_where_it_was_due_to(model,
         for _ in range(1500):
             core.step()
         assert core.watchdog_tripped and not core.tracking
-        braking = 0.4 ** 2 / (2 * model.limits.acceleration[0])
+        stop_time = 0.4 / model.limits.acceleration[0]
+        braking = 0.4 * ramp_profile([stop_duration(stop_time, core.stop_taper)], stop_time, core.stop_taper)[1][0]
         held = core.measurement().position[0] - start[0]
         # Brake due at brake_after, applied at most one millisecond step after it.
         assert 0.4 * brake_after + braking - np.radians(0.02) < held < 0.4 * (brake_after + 0.001) + braking \
@@ -184,3 +186,57 @@ def test_stop_ramp_is_synchronised_along_the_velocity_direction(model):
     np.testing.assert_allclose(h.position, q + s[:, None] * v, atol=1e-12)
     stop_time = np.max(np.abs(v) / a)
     assert h.end_time - 1.0 == pytest.approx(np.ceil(stop_time / 0.004) * 0.004, abs=1e-9)
+
+
+def test_stop_ramp_taper_fades_the_deceleration_out_within_the_limits(model):
+    q = model.home.copy()
+    v = np.array([0.3, -0.2, 0.1, 0.0, 0.4, -0.4, 0.5, 0.1])
+    a = model.limits.acceleration
+    stop_time = np.max(np.abs(v) / a)
+    for taper in (0.1, 4.0 * stop_time):  # a fade shorter than the stop, and one longer
+        h = stop_ramp(1.0, q, v, np.zeros(8), a, model.limits.lower, model.limits.upper, 0.001, taper=taper)
+        np.testing.assert_allclose(h.velocity[-1], 0.0, atol=1e-12)
+        assert h.end_time - 1.0 == pytest.approx(stop_duration(stop_time, taper), abs=0.001)
+        decel = -np.diff(h.velocity, axis=0) / 0.001 * np.sign(v)
+        assert np.all(decel >= -1e-9) and np.all(np.abs(decel) <= a + 1e-6)  # slows down only, within the limits
+        # The last part of the deceleration is a linear fade to zero: no step of acceleration at the end.
+        assert np.abs(decel[-1]).max() < 0.02 * a.max()
+        s = (h.position - q) @ v / (v @ v)
+        np.testing.assert_allclose(h.position, q + s[:, None] * v, atol=1e-12)
+        # Its extra distance over the untapered ramp is taper^2 / (24 T) of the start velocity (T >= taper / 2).
+        plain = stop_ramp(1.0, q, v, np.zeros(8), a, model.limits.lower, model.limits.upper, 0.001)
+        extra = (s[-1] - (plain.position[-1] - q) @ v / (v @ v))
+        if stop_time >= taper / 2:
+            assert extra == pytest.approx(taper ** 2 / (24 * stop_time), rel=1e-6)
+        else:
+            assert extra > 0.0
+    # No taper: exactly the constant deceleration (the rigid arm's stop, unchanged).
+    plain = stop_ramp(1.0, q, v, np.zeros(8), a, model.limits.lower, model.limits.upper, 0.004)
+    tau = np.minimum(np.arange(0.0, stop_time + 0.004, 0.004), stop_time)[:, None]
+    np.testing.assert_array_equal(plain.position, np.clip(q + v * (tau - 0.5 * tau * tau / stop_time),
+                                                          model.limits.lower, model.limits.upper))
+
+
+def test_a_stop_tapered_over_the_cable_period_leaves_less_ringing(model):
+    """The cable arm's stop, its deceleration faded over one period of the lowest coupled mode, leaves the
+    true tip (ground truth) ringing far less than a stop ending at full deceleration."""
+    rings = {}
+    for taper in (0.0, None):
+        core = DriverCore(model, brake_after=PERIOD + 0.0005)
+        if taper is not None:
+            core.stop_taper = taper
+        kernel = FusedKernel(model)
+        try:
+            q0 = core.measurement().position.copy()
+            run_commands(core, q0, joint_velocity(model), 200)
+            kill_tip = kernel.fk(core.measurement().position)[:3, 3]
+            true = []
+            for _ in range(1500):
+                core.step()
+                true.append(kernel.fk(core.measurement().truth[0])[:3, 3])
+            d = np.linalg.norm(np.array(true) - kill_tip, axis=1)
+            rings[taper] = float(np.max(np.maximum.accumulate(d) - d))
+        finally:
+            core.close()
+    assert core.stop_taper > 0.0
+    assert rings[None] < 0.5 * rings[0.0], rings

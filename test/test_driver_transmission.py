@@ -5,7 +5,7 @@ import json
 
 import numpy as np
 import pytest
-from rigid_sequence import REFERENCE, rigid_core, run_sequence
+from rigid_sequence import REFERENCE, digest_at_commit, rigid_core, run_sequence
 
 from dexter_driver.hardware.core import DriverCore, Transmission
 from dexter_model import RobotModel
@@ -21,7 +21,13 @@ def test_rigid_measures_bit_for_bit_what_the_core_measured_before_the_cable_mode
     recorded = json.loads(REFERENCE.read_text())
     digest, steps = run_sequence(rigid_core)
     assert steps == recorded["steps"]
-    assert digest == recorded["sha256"]
+    if digest in recorded["sha256"]:
+        return
+    # A kind of machine not recorded yet: the code from before the cable model runs here too.
+    old = digest_at_commit(recorded["commit"])
+    assert old is not None, (f"digest {digest} is not among those recorded, and this clone's history lacks commit "
+                             f"{recorded['commit']} to rerun the old core on this machine")
+    assert (digest, steps) == old
 
 
 def test_a_bad_transmission_is_refused_by_name(model):

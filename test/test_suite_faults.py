@@ -1,8 +1,8 @@
 """Faults: the controller lost in the middle of a full-speed move (killed, or frozen and resumed).
 
-The stop's targets (travel, no rebound beyond 0.1 mm, a still hold) are checked on the rigid
-transmission, where the encoders see the links; on the cable-driven arm the encoders also see the
-cables ring after the stop (``bench/bench_faults.py`` prints both).
+The stop's targets (travel, no rebound beyond 0.1 mm, a still hold) hold on both transmissions: on
+the cable-driven arm the stop fades its deceleration out over one period of the cable modes, so that
+the links' swing does not pull the motors back (``bench/bench_faults.py`` prints every case).
 """
 
 import pytest
@@ -10,9 +10,9 @@ import pytest
 from dexter_testing.faults import lose_controller
 
 
-@pytest.mark.parametrize("how", ["kill", "freeze"])
-def test_a_lost_controller_gives_a_controlled_stop_without_rebound_and_a_still_hold(ros, how):
-    figures = lose_controller(how, mode="fast", hold_s=10.0, transmission="rigid")
+@pytest.mark.parametrize("how, transmission", [("kill", "cable"), ("kill", "rigid"), ("freeze", "rigid")])
+def test_a_lost_controller_gives_a_controlled_stop_without_rebound_and_a_still_hold(ros, how, transmission):
+    figures = lose_controller(how, mode="fast", hold_s=10.0, transmission=transmission)
     assert not figures.success and "controller stopped sending joint_command" in figures.answer, figures
     assert figures.ee_speed_mm_s > 100.0, figures  # it was cruising when the controller went
     assert figures.travel_mm <= figures.allowed_mm, figures

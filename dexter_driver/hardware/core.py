@@ -37,7 +37,7 @@ from .pid import JointPid, PidGains
 from .reference import Horizon, stop_ramp, validate_horizon
 from .requests import Hold, LoopStatistics, Stop, Track
 from .sim import ArmSimulation
-from .transmission import Transmission, TransmissionModel
+from .transmission import Transmission, TransmissionModel, stop_taper_s
 
 
 class DriverCore:
@@ -102,6 +102,8 @@ class DriverCore:
                 servo["friction_compensation"], self.drive.params.reflected_coulomb, self.encoders.rad_per_count,
                 self.drive.coupling)
         self.pid = JointPid(gains, self.period)
+        #: Seconds over which a stop's deceleration fades out (the cable modes; see stop_ramp).
+        self.stop_taper = stop_taper_s(model.config, self.transmission)
         self._effort_limit = gains.effort_limit.tolist()
         self.lower, self.upper = model.limits.lower, model.limits.upper
         self.stats = LoopStatistics()
@@ -285,7 +287,8 @@ class DriverCore:
                 m = self._measurement
                 effort = self._last_effort if self._horizon is not None else self._zeros
                 self._horizon = stop_ramp(self.time, np.array(q_meas), m.velocity, np.array(effort),
-                                          self.model.limits.acceleration, self.lower, self.upper, 4.0 * self.period)
+                                          self.model.limits.acceleration, self.lower, self.upper, 4.0 * self.period,
+                                          taper=self.stop_taper)
             case Hold(position):
                 self._enter_hold(q_meas if position is None else position)
 
@@ -302,7 +305,7 @@ class DriverCore:
         position, velocity, effort = self._horizon.state_at(min(t, self._brake_at + self.period))
         self._horizon = stop_ramp(t, np.array(position), np.array(velocity), np.array(effort),
                                   self.model.limits.acceleration, self.lower, self.upper, 4.0 * self.period,
-                                  dynamics=self.sim.inverse_dynamics)
+                                  dynamics=self.sim.inverse_dynamics, taper=self.stop_taper)
         self._brake_at = None
         self.braking = True
         return self._horizon

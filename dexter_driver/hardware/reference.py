@@ -126,13 +126,61 @@ def validate_horizon(times, position, velocity, effort, lower, upper, effort_lim
     return ""
 
 
-def stop_ramp(t, position, velocity, effort, deceleration, lower, upper, dt, dynamics=None):
+def ramp_profile(tau, stop_time, taper):
+    """Shape of a synchronised stop: the fraction of the start velocity still left and the distance run
+    (in units of that velocity), at the offsets ``tau`` (s) from the start of braking.
+
+    The deceleration is ``1 / stop_time`` of the start velocity per second (each joint's limit for the
+    joint that needs longest), and over the last ``taper`` seconds it fades linearly to zero. A
+    deceleration that ends abruptly is a step of acceleration, which sets an elastic transmission
+    ringing; one faded over a period of the ringing leaves that mode (nearly) at rest. The fade costs
+    a little distance: ``taper^2 / (24 stop_time)`` seconds of the start velocity, when ``stop_time`` is at
+    least half the taper.
+
+    Returns
+    -------
+    tuple
+        ``(left, run, slowing, span)``: the fraction of the start velocity left and the distance run in
+        units of it (s), each shaped as ``tau``; the deceleration as a fraction of the full one
+        (shaped as ``tau``); and ``span``, the seconds the full deceleration would take to stop (the
+        start velocity over ``span`` is the full deceleration).
+    """
+    tau = np.asarray(tau, dtype=float)
+    if stop_time <= 0.0:
+        return 0.0 * tau, 0.0 * tau, 0.0 * tau, 0.0
+    taper = max(float(taper), 0.0)
+    span = max(stop_time, 0.5 * taper)  # 1 / the deceleration: a stop shorter than the fade is slowed less
+    full = span - 0.5 * taper  # seconds at the full deceleration, then the fade
+    a = np.minimum(tau, full)
+    left = 1.0 - a / span
+    run = a - 0.5 * a * a / span
+    slowing = np.where(tau < full, 1.0, 0.0)
+    if taper > 0.0:
+        u = np.clip(tau - full, 0.0, taper)
+        left = left - (u - 0.5 * u * u / taper) / span
+        run = run + (1.0 - full / span) * u - (0.5 * u * u - u ** 3 / (6.0 * taper)) / span
+        slowing = np.where(tau < full + taper, np.where(tau < full, 1.0, 1.0 - u / taper), 0.0)
+    return np.maximum(left, 0.0), run, slowing, span
+
+
+def stop_duration(stop_time, taper):
+    """Seconds a stop shaped by :func:`ramp_profile` lasts: ``stop_time`` plus half the taper (or
+    the taper alone, when the stop is shorter than half of it)."""
+    if stop_time <= 0.0:
+        return 0.0
+    taper = max(float(taper), 0.0)
+    return max(stop_time, 0.5 * taper) + 0.5 * taper
+
+
+def stop_ramp(t, position, velocity, effort, deceleration, lower, upper, dt, dynamics=None, taper=0.0):
     """Horizon that brings the arm to rest along its path, no joint decelerating faster than its limit.
 
-    The joints are synchronised: all stop at the same instant ``T = max |v_j| / a_j``,
-    joint ``j`` decelerating at ``|v_j| / T <= a_j``, so the reference moves
-    along the direction of ``velocity`` (the tangent of the path it was on)
-    instead of each joint stopping on its own.
+    The joints are synchronised: with ``taper`` 0 all stop at the same instant
+    ``T = max |v_j| / a_j``, joint ``j`` decelerating at ``|v_j| / T <= a_j``, so the
+    reference moves along the direction of ``velocity`` (the tangent of the path it was
+    on) instead of each joint stopping on its own. With a ``taper`` the deceleration fades
+    to zero over its last ``taper`` seconds (:func:`ramp_profile`), which leaves an elastic
+    transmission far less ringing after the stop.
 
     Parameters
     ----------
@@ -151,6 +199,8 @@ def stop_ramp(t, position, velocity, effort, deceleration, lower, upper, dt, dyn
         is ``effort`` plus the change of the inverse dynamics from the start pose at rest: the
         braking torque and the velocity terms along the ramp, and the change of gravity. The joint integrators are then not loaded
         with the braking torque and do not pull the arm back once it has stopped.
+    taper : float
+        Seconds over which the deceleration fades out at the end (0: it ends at full deceleration).
 
     Returns
     -------
@@ -159,16 +209,15 @@ def stop_ramp(t, position, velocity, effort, deceleration, lower, upper, dt, dyn
     """
     velocity = np.asarray(velocity, dtype=float)
     stop_time = float(np.max(np.abs(velocity) / deceleration))
-    offsets = np.arange(0.0, stop_time + dt, dt)
-    tau = np.minimum(offsets, stop_time)[:, None]
-    # q = q0 + v (tau - tau^2 / 2T): each joint's speed falls linearly to 0 at T.
-    fraction = tau - 0.5 * tau * tau / stop_time if stop_time > 0.0 else 0.0 * tau
-    q = np.clip(position + velocity * fraction, lower, upper)
-    qd = velocity * (1.0 - tau / stop_time) if stop_time > 0.0 else 0.0 * (velocity + tau)
+    duration = stop_duration(stop_time, taper)
+    offsets = np.arange(0.0, duration + dt, dt)
+    left, run, slowing, span = ramp_profile(offsets, stop_time, taper)
+    q = np.clip(position + velocity * run[:, None], lower, upper)
+    qd = velocity * left[:, None]
     efforts = np.tile(np.asarray(effort, dtype=float), (offsets.size, 1))
     if dynamics is not None and stop_time > 0.0:
-        braking = -velocity / stop_time
+        braking = -velocity / span
         at_rest = dynamics(position, velocity, 0.0 * velocity)
-        for k, (qk, qdk, tk) in enumerate(zip(q, qd, tau[:, 0])):
-            efforts[k] += dynamics(qk, qdk, braking if tk < stop_time else 0.0 * braking) - at_rest
+        for k, (qk, qdk, fraction) in enumerate(zip(q, qd, slowing)):
+            efforts[k] += dynamics(qk, qdk, braking * fraction) - at_rest
     return Horizon(t + offsets, q, qd, efforts, hold_after=True)

@@ -58,6 +58,14 @@ class Transmission(str, enum.Enum):
     RIGID = "rigid"  # an ideal arm: the encoders read the links, the torques act on them
 
 
+def stop_taper_s(config, transmission):
+    """Seconds over which a controlled stop's deceleration fades out on ``transmission``: the cable
+    arm's ``transmission.stop_taper_s`` (against its ringing); the rigid arm stops at full deceleration."""
+    if Transmission(transmission) is Transmission.RIGID:
+        return 0.0
+    return float(config["transmission"].get("stop_taper_s", 0.0))
+
+
 def check_step(params, period, link_inertia=None, names=None):
     """Refuse a control period too long for the stiffest transmission.
 
