@@ -27,8 +27,12 @@ MOVE_ARM_C = "move_arm_c"
 MOVE_ARM_C7 = "move_arm_c7"
 STOP = "stop"
 
-#: The internal topics between driver, planner and controller: every message counts.
-RELIABLE = QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
+#: The internal topics between driver, planner and controller: every message counts. Anyone on the domain
+#: can publish on them, and a reader keeps only the newest ``depth`` samples not yet taken: with 10, a
+#: burst of foreign commands evicted the controller's command before the servo loop took it (a flood of
+#: eight joint_commands per round on a loaded machine: the lockstep waited its whole timeout for a
+#: command that was gone). 1000 outlasts a flood of a second or two against a reader starved as long.
+RELIABLE = QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE, history=HistoryPolicy.KEEP_LAST)
 #: Services (server and clients). Keep-all history: a reliable writer then keeps every answer (and
 #: request) until the other side has acknowledged it. The default keep-last 10 lets a burst of
 #: answers to busy clients overwrite answers not yet acknowledged, and those requests never get a

@@ -172,6 +172,10 @@ class ServoLoop:
             if remaining <= 0.0:
                 self.lockstep_timeouts += 1
                 self.gate.last_final_hold = self.book.last_closed_id()  # lost: do not wait for it again
+                self.node.get_logger().warning(
+                    f"no joint_command answered the state at t = {m.stamp_ns * 1e-9:.3f} s within lockstep_timeout "
+                    f"({self.settings.lockstep_timeout:g} s of wall time; newest applied stamp "
+                    f"{self.gate.last_stamp_ns} ns, motion {self.book.active_id()}): stepped past it")
                 break
             self._wait_set.wait(min(remaining, 0.01) * 1e9)
             self._take_commands()

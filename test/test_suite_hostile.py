@@ -70,8 +70,10 @@ def run_move(hostile):
         time.sleep(1.5)  # the counts of the end of the flood
         final = client.call(ReadArmQ, "/dexter/read_arm_q")
         observed = {(m.header.stamp.sec, m.header.stamp.nanosec): tuple(m.position) for m in states}
-        return (observed, (final.message, tuple(final.q)), latest("/dexter/dexter_driver:"),
-                latest("/dexter/dexter_controller:"), sent)
+        values = latest("/dexter/dexter_driver:")
+        values["log"] = "" if values.get("lockstep_timeouts") == "0" else "\n".join(
+            f"--- {name}:\n{suite.nodes[name].output()[-3000:]}" for name in ("driver", "controller", "planner"))
+        return (observed, (final.message, tuple(final.q)), values, latest("/dexter/dexter_controller:"), sent)
     finally:
         if flood is not None:
             flood.stop()
@@ -80,13 +82,18 @@ def run_move(hostile):
 
 
 def test_foreign_traffic_changes_nothing_and_every_drop_is_counted(ros):
-    clean, clean_final, _, _, _ = run_move(hostile=False)
+    clean, clean_final, clean_driver, _, _ = run_move(hostile=False)
     flooded, flooded_final, driver, controller, sent = run_move(hostile=True)
     assert sent > 200, sent
+    common = clean.keys() & flooded.keys()
+    differ = sorted(k for k in common if clean[k] != flooded[k])
+    why = {"first differing state (s, ns)": differ[:1], "differing states": len(differ), "common": len(common),
+           "lockstep_timeouts (clean, flooded)": (clean_driver.get("lockstep_timeouts"),
+                                                  driver.get("lockstep_timeouts")),
+           "drops": {k: v for k, v in driver.items() if k.startswith("dropped ")}, "driver log": driver["log"]}
     # The same final encoder reading at the same sim time ("encoder reading at t = ..."): the motion
     # ended at the same step, at the same place.
-    assert clean_final == flooded_final
-    common = clean.keys() & flooded.keys()
+    assert clean_final == flooded_final, why
     # The observer shares two cores with the flood and may miss states (the driver's joint_states
     # writer keeps the last 10); every state it did receive must be the same, to the bit.
     assert len(common) >= 0.5 * len(clean)
