@@ -19,7 +19,10 @@ from dexter_testing.processes import NodeProcess
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
-LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
+# As tf2's static listener: depth 100. Two drivers' latched samples reach one keep-last reader; with depth 1
+# the second overwrote the first whenever it came before the executor took the first (on a loaded machine).
+STATIC_LISTENER = QoSProfile(depth=100, reliability=ReliabilityPolicy.RELIABLE,
+                             durability=DurabilityPolicy.TRANSIENT_LOCAL)
 
 
 class Arm:
@@ -109,7 +112,7 @@ def test_each_arm_has_its_own_frames_and_the_read_server_takes_the_driver_remaps
     right.wait_ready(client)
     tf = client.collect(TFMessage, "/tf")
     static = []
-    client.node.create_subscription(TFMessage, "/tf_static", static.append, LATCHED)
+    client.node.create_subscription(TFMessage, "/tf_static", static.append, STATIC_LISTENER)
     wait_until(lambda: len(static) >= 2 and len({m.transforms[0].child_frame_id for m in tf}) >= 2, 30,
                what="/tf and /tf_static of both arms")
     children = {t.child_frame_id for m in tf for t in m.transforms}
