@@ -8,10 +8,14 @@ during its set-up or its run left the robot's limits (a message during its tear-
 tear-down fail).
 """
 
-from .environment import TEST_DOMAINS, isolate
+import os
 
-#: The session's private domain (set before rclpy is imported anywhere).
-DOMAIN_ID = isolate(TEST_DOMAINS)
+from .environment import DOMAIN, TEST_DOMAINS, isolate
+
+#: The session's private domain (set before rclpy is imported anywhere). A pytest run started from a test
+#: (it inherits that test's ROS_DOMAIN_ID) never takes its parent's domain: the two sessions' monitors
+#: would see each other's joint_states.
+DOMAIN_ID = isolate([d for d in TEST_DOMAINS if str(d) != os.environ.get(DOMAIN)])
 
 import pytest  # noqa: E402
 
