@@ -91,6 +91,9 @@ class ServoLoop:
         self._truth_pose_msg = PoseStamped()
         self._truth_pose_msg.header.frame_id = self._pose_msg.header.frame_id
         self.tf = tf
+        #: The streams published only while listened to, by key.
+        self._optional = {"ee_pose": self.ee_pose_pub, "truth_state": self.truth_state_pub,
+                          "truth_pose": self.truth_pose_pub, "tf": tf.tf_pub if tf is not None else None}
         #: Published states; the optional streams' listeners are looked up every LISTENER_REFRESH_STATES.
         self.states = 0
         self._listened = {}
@@ -246,16 +249,11 @@ class ServoLoop:
 
     def _listeners(self):
         """Which optional streams have a subscriber now (matched publishers' subscription counts)."""
-        return {"ee_pose": self.ee_pose_pub.get_subscription_count() > 0,
-                "truth_state": self.truth_state_pub.get_subscription_count() > 0,
-                "truth_pose": self.truth_pose_pub.get_subscription_count() > 0,
-                "tf": self.tf is not None and self.tf.tf_pub.get_subscription_count() > 0}
+        return {key: pub is not None and pub.get_subscription_count() > 0 for key, pub in self._optional.items()}
 
     def optional_streams(self):
         """Topics of the optional streams published at the moment (each while it has a subscriber)."""
-        publishers = {"ee_pose": self.ee_pose_pub, "truth_state": self.truth_state_pub,
-                      "truth_pose": self.truth_pose_pub, "tf": self.tf.tf_pub if self.tf is not None else None}
-        return [publishers[key].topic_name for key, on in self._listened.items() if on]
+        return [self._optional[key].topic_name for key, on in self._listened.items() if on]
 
     def _publish_truth(self, m, stamp, listened):
         """The true link angles and rates (no effort: the encoders' message carries the applied torques)

@@ -159,7 +159,7 @@ def ramp_profile(tau, stop_time, taper):
         u = np.clip(tau - full, 0.0, taper)
         left = left - (u - 0.5 * u * u / taper) / span
         run = run + (1.0 - full / span) * u - (0.5 * u * u - u ** 3 / (6.0 * taper)) / span
-        slowing = np.where(tau < full + taper, np.where(tau < full, 1.0, 1.0 - u / taper), 0.0)
+        slowing = np.where(tau < full, 1.0, 1.0 - u / taper)  # u stops at the taper: 0 once at rest
     return np.maximum(left, 0.0), run, slowing, span
 
 
