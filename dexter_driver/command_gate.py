@@ -75,9 +75,13 @@ class CommandGate:
         """Apply one ``joint_command`` message, or drop it; returns True when applied."""
         active = self.book.active_id()
         # The controller's last command of a motion (a hold at its end) may come after the motion's
-        # final status has been handled: it is still that motion's.
-        final_hold = (msg.mode == JointCommand.MODE_HOLD and active == 0 and msg.motion_id != 0
-                      and msg.motion_id == self.book.last_closed_id() and msg.motion_id != self.last_final_hold)
+        # final status has been handled, even after the next motion's request (the client answered at
+        # that status asks at once): it is still that motion's, and holds until the next one is accepted.
+        # (Only of a motion the driver had accepted: one that ended unanswered was never the controller's.)
+        closed, _, accepted = self.book.last_closed()
+        final_hold = (msg.mode == JointCommand.MODE_HOLD and (active == 0 or self.book.has_pending())
+                      and msg.motion_id != 0 and msg.motion_id == closed and accepted
+                      and msg.motion_id != self.last_final_hold)
         if not self.book.follows(msg.motion_id) and not final_hold:
             self._drop(DropReason.NOT_THE_RUNNING_MOTION, f"motion {msg.motion_id}, running {active}")
             return False
@@ -100,12 +104,15 @@ class CommandGate:
                                             f"limit {np.degrees(self.max_jump):.1f} deg")
                 return False
         if msg.mode == JointCommand.MODE_HOLD:
-            reason = self.core.hold(np.asarray(msg.position) if len(msg.position) == self.n else None)
+            reason = self.core.hold(np.asarray(msg.position) if len(msg.position) == self.n else None,
+                                    motion_id=msg.motion_id)
         else:
             reason = self.core.command((stamp_ns - self.epoch_ns) * 1e-9, msg.sample_times, msg.position,
                                        msg.velocity, msg.effort, msg.motion_id)
         if reason:
-            self._drop(DropReason.MALFORMED, reason)
+            # The core refuses a motion the driver ended after the book was asked (a stop racing this command).
+            ended = msg.motion_id != 0 and msg.motion_id in (self.core.closed_motion, self.core.tripped_motion)
+            self._drop(DropReason.NOT_THE_RUNNING_MOTION if ended else DropReason.MALFORMED, reason)
             return False
         self.last_stamp_ns = stamp_ns
         if msg.motion_id != 0:

@@ -60,6 +60,7 @@ class LoopDiagnostics:
             "skipped_periods": str(pacer.skipped),
             "watchdog_trips": str(stats.watchdog_trips),
             "refused_commands": str(stats.refused_commands),
+            "newest_command_stamp_ns": str(loop.gate.last_stamp_ns),
             "last_refusal": stats.last_refusal,
             "read_server": f"process {supervisor.pid}" if supervisor is not None else "node",
             "read_server_restarts": str(restarts),

@@ -52,7 +52,7 @@ class MotionBook:
         self._cv = threading.Condition()
         self._next_id = 1
         self._current = None
-        self._last_closed = (0, None)
+        self._last_closed = (0, None, False)
         self._open_listeners = []
 
     def on_open(self, callback):
@@ -91,7 +91,8 @@ class MotionBook:
             return self._last_closed[0]
 
     def last_closed(self):
-        """``(motion_id, state)`` of the motion that ended last (``(0, None)`` before any)."""
+        """``(motion_id, state, accepted)`` of the motion that ended last (``(0, None, False)`` before any);
+        ``accepted``: it had been accepted (a controller commanded it) before it ended."""
         with self._cv:
             return self._last_closed
 
@@ -171,6 +172,7 @@ class MotionBook:
         self._cv.notify_all()
 
     def _close(self, record, state, message, error_code):
+        accepted = record.state != PENDING
         record.state = state
         record.message = message
         record.error_code = error_code
@@ -180,7 +182,7 @@ class MotionBook:
             record.finished.set_result(state)
         if self._current is record:
             self._current = None
-            self._last_closed = (record.motion_id, state)
+            self._last_closed = (record.motion_id, state, accepted)
         self._cv.notify_all()
 
     def update(self, status):

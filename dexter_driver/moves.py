@@ -148,7 +148,7 @@ class MoveRunner:
         catch it."""
         if not record.preempts:
             return
-        self.core.stop()
+        self.core.stop(ends=record.preempts[0])
         for motion_id in record.preempts:
             self.request_pub.publish(MotionRequest(type=MotionRequest.TYPE_STOP, motion_id=motion_id))
 
@@ -198,9 +198,12 @@ class MoveRunner:
 
         With ``motion_id``, only that motion is stopped (and the arm only stopped if it was running).
         """
-        if motion_id is not None and self.book.active_id() != motion_id:
+        active = self.book.active_id()
+        if motion_id is not None and active != motion_id:
             return None
-        self.core.stop()
+        # The core first (the arm brakes at once); it refuses the motion's commands from then on, so that
+        # one the servo loop checked against the book just before the book closes cannot take over again.
+        self.core.stop(ends=active)
         stopped = self.book.stop(message, motion_id)
         if stopped is not None:
             self.request_pub.publish(MotionRequest(type=MotionRequest.TYPE_STOP, motion_id=stopped))
@@ -215,4 +218,4 @@ class MoveRunner:
         # Lost commands: the core is already braking to a stop along the path; holding the measured
         # position instead would be an abrupt stop with a rebound.
         if self.book.expire(now, self.core.stats.watchdog_trips, self.response_timeout) == ErrorCode.NO_RESPONSE:
-            self.core.hold()
+            self.core.hold(ends=self.book.last_closed_id())

@@ -34,12 +34,12 @@ from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
 from dexter_common import topics
-from dexter_common.conversions import ns_to_stamp, stamp_to_ns, transform_to_pose_msg
+from dexter_common.conversions import ns_to_stamp, transform_to_pose_msg
 from dexter_common.rcl_wait import EntityWaitSet, take_message
 from dexter_interfaces.msg import JointCommand
 from dexter_model.kernel import FusedKernel
-from dexter_model.motion_state import MotionState
 
+from .lockstep import LockstepRule
 from .pacing import Pacer
 
 #: Node name of the servo loop's own node (takes joint_command).
@@ -101,6 +101,7 @@ class ServoLoop:
         self._command_sub = self._servo_node.create_subscription(JointCommand, topics.JOINT_COMMAND, gate.apply,
                                                                  topics.RELIABLE)
         self._wait_set = EntityWaitSet(node.context, subscriptions=[self._command_sub])
+        self.rule = LockstepRule(book, gate, core)
         self.pacer = Pacer(core.period, fast=self.fast, idle_rtf=settings.fast_idle_rtf,
                            max_catch_up_steps=settings.max_catch_up_steps,
                            steps_per_wakeup=settings.steps_per_wakeup or self.decimation)
@@ -164,13 +165,11 @@ class ServoLoop:
         while self._running and self.book.has_pending() and time.monotonic() < give_up:
             self.book.wait_for_change(0.01)
             self._take_commands()
-        if not self._commanded() or self.core.watchdog_tripped:
-            return  # no motion, or its commands are lost: the core brakes to a stop on its own
         wanted = self.epoch_ns + m.stamp_ns
-        if self._starts_after(wanted) and not self._final_hold_owed():
-            return
+        if not self.rule.owed(wanted):
+            return  # no motion, one that starts after this state, or one whose commands are lost (it brakes)
         deadline = time.monotonic() + self.settings.lockstep_timeout
-        while self._running and self.gate.last_stamp_ns < wanted and self._commanded():
+        while self._running and self.gate.last_stamp_ns < wanted and self.rule.commanded():
             remaining = deadline - time.monotonic()
             if remaining <= 0.0:
                 self.lockstep_timeouts += 1
@@ -183,27 +182,6 @@ class ServoLoop:
             self._wait_set.wait(min(remaining, 0.01) * 1e9)
             self._take_commands()
         self._wait_for_end()
-
-    def _starts_after(self, stamp_ns):
-        """True when the running motion's request carries the state stamped ``stamp_ns`` (or a later one):
-        the controller starts a motion at the first state after its request and owes this one no command.
-        (The request may carry the very state this loop has just published: one read while the loop was
-        between publishing it and looking for a motion, or while it waited there for the final hold of the
-        motion before, which it still waits for.)"""
-        current = self.book.current()
-        return current is not None and current[1] is not None and stamp_to_ns(current[1].stamp) >= stamp_ns
-
-    def _commanded(self):
-        """True while the controller owes this state a command: a motion runs, or one has just ended
-        with a status after which the controller sends a final hold not yet applied (the status and
-        the hold travel on different topics, in either order)."""
-        return self.book.lockstep_active() or self._final_hold_owed()
-
-    def _final_hold_owed(self):
-        """True while the motion that ended last (succeeded or aborted) has not had its final hold applied."""
-        closed, state = self.book.last_closed()
-        return (closed != 0 and state in (MotionState.SUCCEEDED, MotionState.ABORTED)
-                and self.gate.last_final_hold != closed)
 
     def _wait_for_end(self):
         """After the controller's final hold, wait for the motion's end before stepping on.

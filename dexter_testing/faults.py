@@ -2,8 +2,9 @@
 
 One scenario: a fresh suite, a long joint move at full speed, and once it cruises the controller is
 killed (SIGKILL) or frozen (SIGSTOP, then resumed with SIGCONT). The figures come from the driver's
-``joint_states`` (end-effector positions by forward kinematics of the encoder readings) and from the
-controller's own last ``joint_command``, whose stamp is the last state it answered: the kill point.
+``joint_states`` (end-effector positions by forward kinematics of the encoder readings), the driver's
+newest applied command (its stamp, in ``/diagnostics``: the kill point) and the reference there, from
+the controller's ``joint_command`` messages.
 """
 
 import os
@@ -84,6 +85,22 @@ def ramp_distance_mm(q, qd, brake_after_s, transmission="rigid"):
     return float(np.linalg.norm(np.diff(path, axis=0), axis=1).sum())
 
 
+def reference_at(command, stamp):
+    """The reference ``(q, qd)`` (rad, rad/s) of a ``joint_command`` at sim time ``stamp`` (ns), within
+    its horizon: the driver's newest applied command may be one this observer missed (a controller killed
+    while sending reaches the driver and not always the observer), and the one before it carries its
+    reference too."""
+    n = MODEL.n
+    times = stamp_ns(command) * 1e-9 + np.asarray(command.sample_times)
+    t = stamp * 1e-9
+    if not times[0] <= t <= times[-1]:
+        raise ValueError(f"{t:.4f} s lies outside the command's horizon [{times[0]:.4f}, {times[-1]:.4f}] s")
+    position = np.asarray(command.position).reshape(-1, n)
+    velocity = np.asarray(command.velocity).reshape(-1, n)
+    return (np.array([np.interp(t, times, position[:, j]) for j in range(n)]),
+            np.array([np.interp(t, times, velocity[:, j]) for j in range(n)]))
+
+
 def lose_controller(how="kill", mode="fast", hold_s=10.0, transmission="rigid"):
     """Run the scenario once; returns its :class:`StopFigures`.
 
@@ -130,8 +147,11 @@ def lose_controller(how="kill", mode="fast", hold_s=10.0, transmission="rigid"):
         time.sleep(0.5)
         wait_until(move.done, 120, what="the move's answer")
         answer = move.result()
-        last = max((c for c in commands if c.mode == JointCommand.MODE_TRACK), key=stamp_ns)
-        kill_ns = stamp_ns(last)
+        time.sleep(1.5)  # one more diagnostics period of the driver: its newest applied command
+        values = next((v for v in map(diagnostic_values, reversed(diagnostics)) if v is not None), {})
+        kill_ns = int(values["newest_command_stamp_ns"])
+        last = max((c for c in commands if c.mode == JointCommand.MODE_TRACK and stamp_ns(c) <= kill_ns),
+                   key=stamp_ns)
         wait_until(lambda: states and stamp_ns(states[-1]) > kill_ns + int((hold_s + 3.0) * 1e9), 600,
                    what="the hold after the stop")
         if how == "freeze":
@@ -140,8 +160,7 @@ def lose_controller(how="kill", mode="fast", hold_s=10.0, transmission="rigid"):
             resumed_at = stamp_ns(states[-1])
             wait_until(lambda: stamp_ns(states[-1]) > resumed_at + int(1.0 * 1e9), 120, what="time after SIGCONT")
         after = [m for m in states if stamp_ns(m) >= kill_ns]
-            # The reference at the kill: the first sample of the controller's last command.
-        q_ref, qd_ref = np.array(last.position[:MODEL.n]), np.array(last.velocity[:MODEL.n])
+        q_ref, qd_ref = reference_at(last, kill_ns)
         path = _tips([m.position for m in after])
         travel = path_length_mm(path)
         kernel = FusedKernel(MODEL)

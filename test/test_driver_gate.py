@@ -91,3 +91,43 @@ def test_the_final_hold_of_the_motion_just_ended_is_applied_once(gate):
     g.latest_state_ns = 12_000_000
     assert not g.apply(command(motion, 12_000_000, q, mode=JointCommand.MODE_HOLD))
     assert drops.count(reason=DropReason.NOT_THE_RUNNING_MOTION) == 1
+
+
+def test_a_command_checked_just_before_a_stop_cannot_take_the_arm_over_again(gate):
+    # The servo loop checks a command against the book, then the stop service ends the motion and stops
+    # the core, then the loop hands the command to the core: the core refuses it, the stop ramp stays.
+    g, core, book, motion, drops = gate
+    q = core.measurement().position
+    assert g.apply(command(motion, 4_000_000, q))
+    core.stop(ends=motion)
+    reason = core.command(0.008, [0.0, 0.004], np.tile(q, 2), np.zeros(2 * N), np.zeros(2 * N), motion)
+    assert "after the motion was ended" in reason
+    assert "after the motion was ended" in core.hold(q, motion_id=motion)
+    core.step()
+    assert core.tracking and core.measurement().position.tolist() == q.tolist()  # the stop ramp runs
+    book.stop("test")
+    next_motion = book.open(MotionRequest.TYPE_JOINT, True, 1e9).motion_id
+    assert g.apply(command(next_motion, 8_000_000, q)), "a new motion's commands are applied"
+
+
+def test_a_command_the_core_refuses_for_its_ended_motion_counts_as_not_the_running_ones(gate):
+    g, core, book, motion, drops = gate
+    core.stop(ends=motion)  # the stop is through the core; the book has not closed the motion yet
+    assert not g.apply(command(motion, 4_000_000, core.measurement().position))
+    assert drops.count(reason=DropReason.NOT_THE_RUNNING_MOTION) == 1 and g.last_stamp_ns == -1
+
+
+def test_the_final_hold_is_applied_after_the_next_motions_request_until_that_motion_is_accepted(gate):
+    # A client waiting for the motion's end asks for the next one at its final status; the hold,
+    # sent before that status on another topic, may come after the next request.
+    g, core, book, motion, drops = gate
+    q = core.measurement().position
+    assert g.apply(command(motion, 4_000_000, q))
+    book.update(MotionStatus(motion_id=motion, state=MotionStatus.SUCCEEDED, stamp=Time(sec=0, nanosec=4_000_000)))
+    following = book.open(MotionRequest.TYPE_JOINT, True, 1e9).motion_id
+    assert g.apply(command(motion, 8_000_000, q, mode=JointCommand.MODE_HOLD))
+    assert g.last_final_hold == motion
+    g.latest_state_ns = 16_000_000
+    assert g.apply(command(following, 12_000_000, q)) and not book.has_pending()
+    late = command(motion - 1, 16_000_000, q, mode=JointCommand.MODE_HOLD)
+    assert not g.apply(late), "only the motion that ended last has a final hold"

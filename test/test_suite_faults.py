@@ -1,11 +1,10 @@
 """Faults: the controller lost in the middle of a full-speed move (killed, or frozen and resumed).
 
-The stop's targets (travel, no rebound beyond 0.1 mm, a still hold) are checked here on the rigid
-transmission; ``bench/bench_faults.py`` prints both transmissions, and ``test_driver_stop`` checks the
-cable arm's rebound (its stop fades the deceleration out over one period of the cable modes) on the
-servo core. The travel is measured from the newest command the test saw: a controller killed while it
-sends may reach the driver with one command more than this observer, which then counts 4 ms of cruise
-(1.8 mm) as travel; seen once on the cable arm under load, it is why that case is not here.
+The stop's targets (travel, no rebound beyond 0.1 mm, a still hold) are checked here on the default cable
+arm for a kill and on the rigid arm for a freeze; ``bench/bench_faults.py`` prints all four cases, and
+``test_driver_stop`` checks the stop ramp on the servo core. The travel is measured from the driver's
+newest applied command (its stamp is in ``/diagnostics``), not from the newest one the test saw: a
+controller killed while it sends may reach the driver with one command more than this observer.
 """
 
 import pytest
@@ -13,7 +12,7 @@ import pytest
 from dexter_testing.faults import lose_controller
 
 
-@pytest.mark.parametrize("how, transmission", [("kill", "rigid"), ("freeze", "rigid")])
+@pytest.mark.parametrize("how, transmission", [("kill", "cable"), ("freeze", "rigid")])
 def test_a_lost_controller_gives_a_controlled_stop_without_rebound_and_a_still_hold(ros, how, transmission):
     figures = lose_controller(how, mode="fast", hold_s=10.0, transmission=transmission)
     assert not figures.success and "controller stopped sending joint_command" in figures.answer, figures

@@ -119,6 +119,7 @@ class DriverCore:
         self._commanded_until = None
         self._command_motion = 0
         self._tripped_motion = 0
+        self._closed_motion = 0  # ended by a stop or a hold of the driver's: its commands are refused
         self._ended_motion = 0
         self.braking = False
         self._zeros = [0.0] * self.n
@@ -201,11 +202,8 @@ class DriverCore:
         """
         motion_id = int(motion_id)
         if motion_id and motion_id == self._tripped_motion:
-            reason = f"command of motion {motion_id} after its watchdog tripped (stale)"
             with self._lock:
-                self.stats.refused_commands += 1
-                self.stats.last_refusal = reason
-            return reason
+                return self._refuse(f"command of motion {motion_id} after its watchdog tripped (stale)")
         times = float(stamp) + np.asarray(sample_times, dtype=float)
         position = np.asarray(position, dtype=float)
         velocity = np.asarray(velocity, dtype=float)
@@ -214,19 +212,27 @@ class DriverCore:
                                   self.model.limits.effort)
         if reason:
             with self._lock:
-                self.stats.refused_commands += 1
-                self.stats.last_refusal = reason
-            return reason
+                return self._refuse(reason)
         count = times.size
         horizon = Horizon(times, position.reshape(count, self.n), velocity.reshape(count, self.n),
                           effort.reshape(count, self.n), motion_id, stamp=float(stamp))
-        with self._lock:
+        with self._lock:  # checked with the slot taken: a stop of this motion is either after or refuses it
+            if motion_id and motion_id == self._closed_motion:
+                return self._refuse(f"command of motion {motion_id} after the motion was ended")
             self._pending = Track(horizon)
         return ""
 
-    def hold(self, position=None):
+    def _refuse(self, reason):
+        """Count a refused command (the lock held); returns ``reason``."""
+        self.stats.refused_commands += 1
+        self.stats.last_refusal = reason
+        return reason
+
+    def hold(self, position=None, motion_id=0, ends=0):
         """Hold ``position`` (rad, validated against the limits) or, by default, the measured position.
 
+        ``motion_id``: the motion whose command this is (refused once that motion was ended by
+        :meth:`stop` or another hold); ``ends``: the motion this hold ends (see :meth:`stop`).
         Returns "" when accepted, else the reason for refusal.
         """
         if position is not None:
@@ -237,7 +243,10 @@ class DriverCore:
                 return reason
             position = tuple(position.tolist())
         with self._lock:
+            if motion_id and motion_id == self._closed_motion:
+                return self._refuse(f"hold of motion {motion_id} after the motion was ended")
             self._pending = Hold(position)
+            self._closed_motion = int(ends) or self._closed_motion
         return ""
 
     def motion_ended(self, motion_id):
@@ -248,15 +257,30 @@ class DriverCore:
         """
         self._ended_motion = int(motion_id)
 
-    def stop(self):
-        """Controlled stop: decelerate every joint at its acceleration limit, then hold."""
+    def stop(self, ends=0):
+        """Controlled stop: decelerate every joint at its acceleration limit, then hold.
+
+        ``ends``: the motion this stop ends (0: none). Its commands still on their way are refused from
+        now on: one checked against the motion book just before the stop must not take the arm over again.
+        """
         with self._lock:
             self._pending = Stop()
+            self._closed_motion = int(ends) or self._closed_motion
 
     def measurement(self):
         """The latest measurement (a consistent snapshot, safe from any thread)."""
         with self._lock:
             return self._measurement
+
+    @property
+    def tripped_motion(self):
+        """The motion whose watchdog tripped last (0: none); its commands are refused."""
+        return self._tripped_motion
+
+    @property
+    def closed_motion(self):
+        """The motion the driver ended last by :meth:`stop` or :meth:`hold` (0: none); its commands are refused."""
+        return self._closed_motion
 
     @property
     def tracking(self):
