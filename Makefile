@@ -50,7 +50,7 @@ $(foreach p,$(IFACE_PKGS),$(eval \
 _iface_prev :=
 $(foreach p,$(IFACE_PKGS),$(eval IFACE_AFTER_$(p) := $(_iface_prev))\
   $(eval _iface_prev := $(STAMPS)/iface-$(p).stamp))
-PKG_SRCS   := $(wildcard setup.py setup.cfg pyproject.toml package.xml resource/dexter config/*.yaml)
+PKG_SRCS   := $(wildcard setup.py setup.cfg pyproject.toml package.xml resource/dexter config/*.yaml dexter_driver/hardware/*.c)
 
 .DEFAULT_GOAL := setup
 .PHONY: setup venv requirements interfaces install test run bench docs clean distclean help

@@ -2,7 +2,7 @@
 
 from glob import glob
 
-from setuptools import find_packages, setup
+from setuptools import Extension, find_packages, setup
 
 PACKAGE = "dexter"
 
@@ -16,8 +16,12 @@ setup(
         (f"share/{PACKAGE}", ["package.xml"]),
         (f"share/{PACKAGE}/config", glob("config/*.yaml")),
     ],
+    # The servo step's per-joint loops in C (dexter_driver/hardware/servo_kernel.py); no fused multiply-add,
+    # so that they give the same bits as the Python loops.
+    ext_modules=[Extension("dexter_driver.hardware._servo_kernel", ["dexter_driver/hardware/_servo_kernel.c"],
+                           extra_compile_args=["-O2", "-ffp-contract=off"])],
     install_requires=["setuptools"],
-    zip_safe=True,
+    zip_safe=False,
     maintainer="Dexter maintainers",
     maintainer_email="maintainers@dexter-robotics.org",
     description="ROS 2 driver suite emulating the Dexter 8-DOF arm on a PyBullet simulation",

@@ -7,7 +7,8 @@ long joint move at velocity 1.0 from home, the controller lost while it cruises,
 time of hold. Printed per run, from the driver's ``joint_states`` (end-effector by forward
 kinematics of the encoder readings):
 
-- the end-effector speed of the reference at the kill (the controller's last command), mm/s;
+- the end-effector speed of the reference at the kill (the driver's newest applied command, from
+  ``/diagnostics``), mm/s;
 - the travel after the kill against what the reference covers (its tracking lag, the braking
   delay, then the synchronised ramp at the joints' acceleration limits) + 1 mm;
 - the rebound: how far the arm ever moved back toward the kill point (target <= 0.1 mm);

@@ -4,6 +4,8 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
+from .hardware.servo_kernel import kernel_name
+
 
 class LoopDiagnostics:
     """Builds one DiagnosticArray per call from the counters, with rates over the time since the last call.
@@ -55,6 +57,7 @@ class LoopDiagnostics:
             "achieved_steps_per_wall_second": f"{(steps - last_steps) / elapsed:.1f}",
             "real_time_factor": f"{(steps - last_steps) * core.period / elapsed:.3f}",
             "loop_cpu_us_per_step": f"{1e6 * (cpu - last_cpu) / window:.1f}",
+            "servo_kernel": kernel_name(),
             "overruns": str(pacer.overruns),
             "lockstep_timeouts": str(loop.lockstep_timeouts),
             "skipped_periods": str(pacer.skipped),

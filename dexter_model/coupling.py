@@ -84,6 +84,19 @@ class Coupling:
 
     # --- plain-float products (servo path) -----------------------------------
 
+    def operations(self, kind):
+        """The steps of one product as ``(target, source, c)``, in the order the method below takes them:
+        ``out[target] += c * in[source]`` for ``apply`` and ``apply_transpose`` (the input unchanged),
+        ``out[target] -= c * out[source]`` for ``solve`` and ``solve_transpose`` (the substitutions).
+        A compiled servo path performs them in that order, to give the same bits."""
+        if kind in ("apply", "solve"):
+            return [(i, j, c) for i, row in self._coupled_rows for j, c in row]
+        if kind == "apply_transpose":
+            return [(j, i, c) for j, col in self._coupled_cols for i, c in col]
+        if kind == "solve_transpose":
+            return [(j, i, c) for j, col in reversed(self._coupled_cols) for i, c in col]
+        raise ValueError(f"kind must be apply, solve, apply_transpose or solve_transpose, got {kind!r}")
+
     def apply(self, q):
         """``C q`` for a list of floats: transmission angles of the link angles (no stretch)."""
         out = list(q)

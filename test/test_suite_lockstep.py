@@ -37,5 +37,6 @@ def test_moves_requested_while_idling_get_every_state_answered(ros, client):
 
         wait_until(lambda: report_after_the_moves() is not None, 30, what="a driver diagnostics report after the moves")
         assert report_after_the_moves()["lockstep_timeouts"] == "0", report_after_the_moves()
+        assert report_after_the_moves()["servo_kernel"] == "c", "the driver runs the compiled servo kernel"
     finally:
         suite.stop()

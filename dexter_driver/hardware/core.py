@@ -36,6 +36,7 @@ from .measurement import Measurement
 from .pid import JointPid, PidGains
 from .reference import Horizon, stop_ramp, validate_horizon
 from .requests import Hold, LoopStatistics, Stop, Track
+from .servo_kernel import decoupling
 from .sim import ArmSimulation
 from .transmission import Transmission, TransmissionModel, stop_taper_s
 
@@ -98,6 +99,7 @@ class DriverCore:
         self.drive = TransmissionModel.from_config(model.config, self.period) if cable else None
         if cable:
             self.step = self._step_cable
+            self._decouple = decoupling(self.drive.coupling)
             self.friction_compensation = MotorFrictionCompensation.from_config(
                 servo["friction_compensation"], self.drive.params.reflected_coulomb, self.encoders.rad_per_count,
                 self.drive.coupling)
@@ -381,15 +383,13 @@ class DriverCore:
         """One control period of the cable arm (see the module): motor encoders, PID, transmissions, links."""
         t = self.time
         drive = self.drive
-        coupling = drive.coupling
         q_true, qd_true = self.sim.link_state()
         phi, phid = self.encoders.read(drive.phi)
-        q_meas, qd_meas = coupling.solve(phi), coupling.solve(phid)
+        q_meas, qd_meas = self._decouple(phi), self._decouple(phid)
         reference, reference_velocity, feedforward = self._reference(t, q_meas)
         torque = self.pid.update(reference, reference_velocity, q_meas, qd_meas, feedforward)
-        if self.friction_compensation.active:  # within the joints' effort limits, as the PID's own output
-            torque = [max(-m, min(m, a + b)) for a, b, m in
-                      zip(torque, self.friction_compensation.torque(reference, phi), self._effort_limit)]
+        if self.friction_compensation.active:
+            torque = self.friction_compensation.added_to(torque, reference, phi, self._effort_limit)
         self.sim.step(drive.step(torque, q_true, qd_true))
         measurement = Measurement(t, self.stamp_ns(), q_meas, qd_meas, torque, (q_true, qd_true))
         with self._lock:

@@ -7,6 +7,8 @@ the velocity is estimated from count differences and low-pass filtered.
 
 import numpy as np
 
+from .servo_kernel import KERNEL, doubles
+
 
 class Encoders:
     """Quantised joint positions and filtered velocity estimates.
@@ -35,6 +37,7 @@ class Encoders:
         self.period = float(period)
         self._alpha = float(1.0 - np.exp(-2.0 * np.pi * velocity_cutoff_hz * self.period))
         self._scales = list(zip((1.0 / self.rad_per_count).tolist(), self.rad_per_count.tolist()))
+        self._kernel_scales = doubles(self._scales)
         self._counts = None
         self._position = None
         self._velocity = None
@@ -58,6 +61,11 @@ class Encoders:
             Measured position (rad) and filtered velocity (rad/s), one float per joint.
         """
         alpha, period = self._alpha, self.period
+        if KERNEL is not None:
+            self._counts, position, velocity = KERNEL.encoders_read(q, self._position, self._velocity,
+                                                                    self._kernel_scales, alpha, period)
+            self._position, self._velocity = position, velocity
+            return position, velocity
         counts, position, velocity = [], [], []
         for qj, last, v, (per_rad, rad) in zip(q, self._position, self._velocity, self._scales):
             # round() is round-half-to-even, as numpy's rint.

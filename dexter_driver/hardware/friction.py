@@ -21,6 +21,8 @@ import math
 
 import numpy as np
 
+from .servo_kernel import KERNEL, doubles
+
 
 class DahlFriction:
     """Dahl friction torques of ``n`` joints driven by their positions.
@@ -50,6 +52,7 @@ class DahlFriction:
         self.stiffness = stiffness
         # Per active joint: (index, Fc, sigma / Fc).
         self._active = [(j, float(coulomb[j]), float(stiffness[j] / coulomb[j])) for j in np.flatnonzero(active)]
+        self._kernel_active = doubles(self._active)
         self._torque = [0.0] * self.n
         self._last = None
 
@@ -70,6 +73,10 @@ class DahlFriction:
         The torque acts against the motion: apply ``-F`` to the joint.
         """
         last, torque = self._last, self._torque
+        if KERNEL is not None:
+            KERNEL.dahl_update(q, last, torque, self._kernel_active)
+            self._last = list(q)
+            return torque
         exp = math.exp
         for j, fc, rate in self._active:
             dx = q[j] - last[j]

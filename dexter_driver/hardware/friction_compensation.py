@@ -28,6 +28,8 @@ fades it out at the reference, so that it does not chatter on the last count.
 
 import numpy as np
 
+from .servo_kernel import KERNEL, coupling_ops, doubles
+
 
 class MotorFrictionCompensation:
     """Friction compensation torques of the motors, as joint torques.
@@ -56,6 +58,8 @@ class MotorFrictionCompensation:
         self.coulomb = coulomb
         self.full_at = full_at
         self._constants = list(zip(coulomb.tolist(), (1.0 / full_at).tolist()))
+        self._kernel_tables = (doubles(self._constants), coupling_ops(coupling, "apply"),
+                               coupling_ops(coupling, "apply_transpose"))
         self.active = bool(np.any(coulomb > 0.0))
 
     @classmethod
@@ -104,3 +108,11 @@ class MotorFrictionCompensation:
             x = (r - p) * inverse
             motor.append(f if x >= 1.0 else (-f if x <= -1.0 else f * x))
         return self.coupling.apply_transpose(motor)
+
+    def added_to(self, torque, reference, phi, limits):
+        """``torque + torque(reference, phi)`` clamped to ``+-limits`` (N m, lists of floats): the cable servo's
+        output, within the joints' effort limits as the PID's own."""
+        if KERNEL is not None:
+            constants, apply_ops, transpose_ops = self._kernel_tables
+            return KERNEL.friction_compensated(torque, reference, phi, constants, apply_ops, transpose_ops, limits)
+        return [max(-m, min(m, a + b)) for a, b, m in zip(torque, self.torque(reference, phi), limits)]

@@ -22,6 +22,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .servo_kernel import KERNEL, doubles
+
 
 @dataclass(frozen=True)
 class PidGains:
@@ -113,6 +115,7 @@ class JointPid:
             np.exp(-self.period / integral_time).tolist(), (1.0 - gains.setpoint_weight).tolist(),
             gains.effort_limit.tolist(), np.where(has_ki, gains.integral_limit / safe_ki, 0.0).tolist(),
         ))
+        self._kernel_constants = doubles(self._constants)
         self._inverse_ki = np.where(has_ki, 1.0 / safe_ki, 0.0)
         self._integral = [0.0] * n
         self._jump = [0.0] * n
@@ -162,6 +165,11 @@ class JointPid:
         period = self.period
         last = self._last_reference if self._last_reference is not None else reference
         integral, jump = self._integral, self._jump
+        if KERNEL is not None:
+            torque = KERNEL.pid_update(reference, reference_velocity, position, velocity, feedforward, last,
+                                       integral, jump, self._kernel_constants, period)
+            self._last_reference = list(reference)
+            return torque
         torque = []
         for j, (r, rv, y, v, ff, lr, i, jp, (kp, ki, kd, decay, unweighted, limit, bound)) in enumerate(
                 zip(reference, reference_velocity, position, velocity, feedforward, last, integral, jump,

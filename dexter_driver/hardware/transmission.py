@@ -47,6 +47,7 @@ from dexter_model.transmission_params import (  # noqa: F401 - the model's data,
     DriveKind, TransmissionConfigError, TransmissionParameters, parameters_from_config)
 
 from .friction import DahlFriction
+from .servo_kernel import KERNEL, coupling_ops, doubles
 
 MAX_STEP_OMEGA = 1.5  # largest h * w accepted; symplectic Euler is stable below 2
 
@@ -121,6 +122,9 @@ class TransmissionModel:
                                    (h * fc / denominator).tolist()))
         self.friction = DahlFriction(params.link_coulomb, params.dahl_stiffness)
         self._coupled = not coupling.identity
+        self._kernel_constants = doubles(self._constants)
+        self._kernel_ops = tuple(coupling_ops(coupling, kind) for kind in ("solve_transpose", "apply", "apply_transpose")
+                                 ) if self._coupled else None
         self.reset([0.0] * self.n)
 
     @classmethod
@@ -226,6 +230,11 @@ class TransmissionModel:
         list of float
             Link torques to apply over the step, N m: ``C^T tau_s - F_dahl``.
         """
+        if KERNEL is not None:
+            friction = self.friction.update(q)
+            link, self._cable, self._motor_torque = KERNEL.transmission_step(
+                torque, q, qd, self._phi, self._omega, self._kernel_constants, self.period, self._kernel_ops, friction)
+            return link
         coupling = self.coupling
         if self._coupled:
             u = coupling.solve_transpose(torque)
