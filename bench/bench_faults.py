@@ -39,12 +39,21 @@ def main():
     import rclpy
 
     rclpy.init()
-    runs = []
+    runs, errors = [], []
     try:
         for transmission in ("rigid", "cable"):
             for mode in ("fast",) if args.quick else ("fast", "realtime"):
                 for how in ("kill", "freeze"):
-                    runs.append(lose_controller(how, mode=mode, hold_s=10.0, transmission=transmission))
+                    try:
+                        figures = lose_controller(how, mode=mode, hold_s=10.0, transmission=transmission)
+                    except (TimeoutError, RuntimeError, AssertionError) as error:
+                        errors.append(f"{mode}, {transmission}, {how}: {type(error).__name__}: {error}")
+                        print(f"  {errors[-1]}", flush=True)
+                        continue
+                    runs.append(figures)
+                    print(f"  {figures.mode}, {how}: travel {figures.travel_mm:.2f} / {figures.allowed_mm:.2f} mm, "
+                          f"rebound {figures.rebound_mm:.4f} mm, drift {figures.hold_drift_mm:.5f} mm, "
+                          f"{'PASS' if figures.passed else 'FAIL'}", flush=True)
     finally:
         rclpy.try_shutdown()
     rows = [[f.mode, f.how, f"{f.ee_speed_mm_s:.0f}", f"{f.travel_mm:.2f}", f"{f.allowed_mm:.2f}",
@@ -55,8 +64,11 @@ def main():
                  "hold drift mm", "trips", "stale sent", "dropped", "move", "verdict"], rows))
     print("\ntargets: travel <= lag + ramp + 1 mm; rebound <= 0.1 mm; hold drift <= 0.01 mm over 10 s of sim time;"
           " the move answers success: false")
-    print(f"answer of the last run: {runs[-1].answer}")
-    return 0 if all(f.passed for f in runs) else 1
+    if runs:
+        print(f"answer of the last run: {runs[-1].answer}")
+    for error in errors:
+        print(f"scenario that did not run to its end: {error}")
+    return 0 if runs and not errors and all(f.passed for f in runs) else 1
 
 
 if __name__ == "__main__":
