@@ -179,7 +179,7 @@ def bench_node(rate, windows, publish_calls, mode="fast", transmission="cable", 
         result["publish_all"] = time_calls(lambda: node.loop.publish_state(m), publish_calls)
         del node.loop._listeners
         result["fk"] = time_calls(lambda: fk(m.values[0]), publish_calls)
-        stamp = node.loop._state_msg.header.stamp
+        stamp = node.loop._stamp
         result["tf"] = time_calls(lambda: node.tf.publish(stamp, m.values[0]), publish_calls)
         result["tf_every"] = node.loop.decimation * node.tf.every
     finally:

@@ -29,6 +29,7 @@ import threading
 import time
 
 import rclpy
+from builtin_interfaces.msg import Time
 from geometry_msgs.msg import PoseStamped
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
@@ -41,6 +42,7 @@ from dexter_model.kernel import FusedKernel
 
 from .lockstep import LockstepRule
 from .pacing import Pacer
+from .raw_states import ClockBytes, JointStateBytes
 
 #: Node name of the servo loop's own node (takes joint_command).
 SERVO_NODE_NAME = "dexter_driver_servo"
@@ -82,7 +84,10 @@ class ServoLoop:
         self.joint_state_pub = node.create_publisher(JointState, topics.JOINT_STATES, topics.STREAM_DEPTH)
         self.ee_pose_pub = node.create_publisher(PoseStamped, topics.EE_POSE, topics.STREAM_DEPTH)
         self.clock_pub = node.create_publisher(Clock, topics.CLOCK, topics.STREAM_DEPTH) if self.fast else None
-        self._state_msg = JointState(name=list(core.model.joint_names))
+        # joint_states and /clock go out as bytes serialised here (raw_states: 5x cheaper than a message).
+        self._state_bytes = JointStateBytes(core.model.joint_names)
+        self._clock_bytes = ClockBytes()
+        self._stamp = Time()
         self._pose_msg = PoseStamped()
         self._pose_msg.header.frame_id = tf.base_frame if tf is not None else "base_link"
         self.truth_state_pub = node.create_publisher(JointState, topics.GROUND_TRUTH_JOINT_STATES, topics.STREAM_DEPTH)
@@ -200,17 +205,13 @@ class ServoLoop:
         if not self.node.context.ok():
             self._running = False  # shutting down: the publishers are gone
             return
-        msg = self._state_msg
         stamp_ns = self.epoch_ns + m.stamp_ns
-        stamp = ns_to_stamp(stamp_ns, msg.header.stamp)
+        stamp = ns_to_stamp(stamp_ns, self._stamp)
         self.gate.latest_state_ns = stamp_ns
         position, velocity, effort = m.values
-        msg.position = array.array("d", position)
-        msg.velocity = array.array("d", velocity)
-        msg.effort = array.array("d", effort)
-        self.joint_state_pub.publish(msg)
+        self.joint_state_pub.publish(self._state_bytes.pack(stamp.sec, stamp.nanosec, position, velocity, effort))
         if self.clock_pub is not None:
-            self.clock_pub.publish(Clock(clock=stamp))
+            self.clock_pub.publish(self._clock_bytes.pack(stamp.sec, stamp.nanosec))
         if self.states % LISTENER_REFRESH_STATES == 0:
             self._listened = self._listeners()
         self.states += 1
