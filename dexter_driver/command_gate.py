@@ -77,11 +77,12 @@ class CommandGate:
         # The controller's last command of a motion (a hold at its end) may come after the motion's
         # final status has been handled, even after the next motion's request (the client answered at
         # that status asks at once): it is still that motion's, and holds until the next one is accepted.
-        # (Only of a motion the driver had accepted: one that ended unanswered was never the controller's.)
+        # (Only of a motion the driver had accepted, whose commands were not lost: one that ended unanswered
+        # was never the controller's; a hold of a tripped one is stale, from a controller frozen and resumed.)
         closed, _, accepted = self.book.last_closed()
         final_hold = (msg.mode == JointCommand.MODE_HOLD and (active == 0 or self.book.has_pending())
                       and msg.motion_id != 0 and msg.motion_id == closed and accepted
-                      and msg.motion_id != self.last_final_hold)
+                      and msg.motion_id not in (self.last_final_hold, self.core.tripped_motion))
         if not self.book.follows(msg.motion_id) and not final_hold:
             self._drop(DropReason.NOT_THE_RUNNING_MOTION, f"motion {msg.motion_id}, running {active}")
             return False

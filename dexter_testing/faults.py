@@ -174,13 +174,22 @@ def lose_controller(how="kill", mode="fast", hold_s=10.0, transmission="rigid"):
         window = stamps >= stamps[-1] - int(hold_s * 1e9)
         hold = path[window]
         drift = float(np.linalg.norm(hold - hold[0], axis=1).max())
-        time.sleep(1.5)  # one more diagnostics period of the driver
-        values = next((v for v in map(diagnostic_values, reversed(diagnostics)) if v is not None), {})
-        dropped = sum(int(v) for k, v in (values or {}).items() if k.startswith("dropped joint_command"))
+        stale = len(commands) - sent_before if how == "freeze" else 0
+
+        def latest():
+            values = next((v for v in map(diagnostic_values, reversed(diagnostics)) if v is not None), {}) or {}
+            return values, sum(int(v) for k, v in values.items() if k.startswith("dropped joint_command"))
+
+        # The driver reports once a second of wall time: one more period, then up to 10 s more for a report
+        # that has seen the stale commands (on a loaded machine they can reach the driver after this observer).
+        time.sleep(1.5)
+        deadline = time.monotonic() + 10.0
+        while time.monotonic() < deadline and latest()[1] < stale:
+            time.sleep(0.2)
+        values, dropped = latest()
         return StopFigures(how, f"{mode}, {transmission}", speed, travel, lag + ramp + 1.0, ramp, lag, rebound, drift,
                            float(stamps[window][-1] - stamps[window][0]) * 1e-9, answer.message, answer.success,
-                           dropped, int((values or {}).get("watchdog_trips", 0)),
-                           len(commands) - sent_before if how == "freeze" else 0)
+                           dropped, int(values.get("watchdog_trips", 0)), stale)
     finally:
         if how == "freeze" and suite.nodes["controller"].alive():
             os.kill(suite.nodes["controller"].pid, signal.SIGCONT)

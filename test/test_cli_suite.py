@@ -127,17 +127,28 @@ def test_ctrl_c_during_move_q_stops_the_arm(suite, client):
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     wait_until(lambda: any(s.state == MotionStatus.EXECUTING and s.progress > 0.1 for s in statuses), 120,
                what="the move to run")
-    process.send_signal(signal.SIGINT)
-    out, err = process.communicate(timeout=60)
-    assert process.returncode == 130, out + err
-    assert "stopping the arm" in err and "controlled stop" in err
-    wait_until(lambda: any(s.state == MotionStatus.STOPPED for s in statuses), 30, what="STOPPED status")
-    stopped_at = stamp_s(states[-1])
-    wait_until(lambda: stamp_s(states[-1]) > stopped_at + 1.5, 60, what="1.5 s of sim time")
-    late = np.degrees([m.position[0] for m in states if stamp_s(m) > stopped_at + 1.0])
-    assert np.ptp(late) < 0.01, "the arm did not hold after the stop"
-    assert late[-1] < goal[0] - 5.0, "the arm was not stopped short of the goal"
-    go_home()
+    try:
+        process.send_signal(signal.SIGINT)
+        out, err = process.communicate(timeout=60)
+        assert process.returncode == 130, out + err
+        assert "stopping the arm" in err and "controlled stop" in err
+        wait_until(lambda: any(s.state == MotionStatus.STOPPED for s in statuses), 30, what="STOPPED status")
+
+        def j0_over(seconds):
+            """J0 (deg) over the newest ``seconds`` of sim time received."""
+            newest = stamp_s(states[-1])
+            return np.degrees([m.position[0] for m in list(states) if stamp_s(m) > newest - seconds])
+
+        # At rest, then held for another second of sim time. (Judged on the states received, not on when the
+        # status came: on a loaded machine this client's joint_states can lag its motion_status.)
+        wait_until(lambda: np.ptp(j0_over(0.5)) < 0.01, 60, what="the arm at rest after the stop")
+        rest_at = stamp_s(states[-1])
+        wait_until(lambda: stamp_s(states[-1]) > rest_at + 1.0, 60, what="1 s of sim time at rest")
+        held = np.degrees([m.position[0] for m in list(states) if stamp_s(m) > rest_at - 0.5])
+        assert np.ptp(held) < 0.01, "the arm did not hold after the stop"
+        assert held[-1] < goal[0] - 5.0, "the arm was not stopped short of the goal"
+    finally:
+        go_home()
 
 
 def test_stop_answers_and_exits_0(suite):

@@ -131,3 +131,18 @@ def test_the_final_hold_is_applied_after_the_next_motions_request_until_that_mot
     assert g.apply(command(following, 12_000_000, q)) and not book.has_pending()
     late = command(motion - 1, 16_000_000, q, mode=JointCommand.MODE_HOLD)
     assert not g.apply(late), "only the motion that ended last has a final hold"
+
+
+def test_a_hold_of_a_motion_whose_watchdog_tripped_is_stale(gate):
+    # A controller frozen (SIGSTOP) past the watchdog and resumed may end its motion with a hold at
+    # where it last saw the arm: the arm has braked to a stop since, and must stay there.
+    g, core, book, motion, drops = gate
+    q = core.measurement().position
+    assert g.apply(command(motion, 4_000_000, q))
+    for _ in range(100):  # the command's 36 ms horizon and the 20 ms timeout pass: the watchdog trips
+        core.step()
+    assert core.tripped_motion == motion
+    book.update(MotionStatus(motion_id=motion, state=MotionStatus.ABORTED, stamp=Time(sec=0, nanosec=4_000_000)))
+    assert "after the motion was ended" in core.hold(q, motion_id=motion)
+    assert not g.apply(command(motion, 8_000_000, q, mode=JointCommand.MODE_HOLD))
+    assert drops.count(reason=DropReason.NOT_THE_RUNNING_MOTION) == 1

@@ -234,7 +234,8 @@ class DriverCore:
         """Hold ``position`` (rad, validated against the limits) or, by default, the measured position.
 
         ``motion_id``: the motion whose command this is (refused once that motion was ended by
-        :meth:`stop` or another hold); ``ends``: the motion this hold ends (see :meth:`stop`).
+        :meth:`stop` or another hold, or its watchdog tripped); ``ends``: the motion this hold ends
+        (see :meth:`stop`).
         Returns "" when accepted, else the reason for refusal.
         """
         if position is not None:
@@ -245,8 +246,9 @@ class DriverCore:
                 return reason
             position = tuple(position.tolist())
         with self._lock:
-            if motion_id and motion_id == self._closed_motion:
-                return self._refuse(f"hold of motion {motion_id} after the motion was ended")
+            if motion_id and motion_id in (self._closed_motion, self._tripped_motion):
+                return self._refuse(f"hold of motion {motion_id} after the motion was ended"
+                                    + (" (its watchdog tripped: stale)" if motion_id == self._tripped_motion else ""))
             self._pending = Hold(position)
             self._closed_motion = int(ends) or self._closed_motion
         return ""
