@@ -96,8 +96,8 @@ def main(argv=None):
                 print(f"  move {n}: UNEXPECTED FAILURE after {result.wall_s:.1f} s wall: {result.report()}", flush=True)
             if n % 100 == 0:
                 now = suite.rss()
-                print(f"  {n} moves in {elapsed:.0f} s wall; RSS MB " +
-                      ", ".join(f"{k} {v / MB:.1f}" for k, v in now.items()), flush=True)
+                print(f"  {n} moves in {elapsed:.0f} s wall; joint_states violations so far {len(violations) + more}; "
+                      "RSS MB " + ", ".join(f"{k} {v / MB:.1f}" for k, v in now.items()), flush=True)
 
         results += run_moves(loop, generator, args.warm_up, on_result=progress)
         time.sleep(1.0)
