@@ -155,6 +155,19 @@ transmission:
   friction_compensation:
     motor_coulomb_fraction: 0.9
     full_at_counts: 2.0
+  # Integral boost at standstill (dexter_driver/hardware/pid.py). The compensation
+  # above pushes a motor towards its reference; one that overshoots it by a few counts
+  # while settling stops there with the friction on the side it came from, and only the
+  # integral frees it, crossing the band 2 fc at Ki |e|: at the goal tolerance on J7,
+  # 0.1 N m at 0.07 N m/s, about 1.4 s. A soak move (1 in about 800) ended ABORTED so,
+  # J7 stuck 0.0021 deg off for the 2 s goal time. While a joint's reading has not
+  # changed for after_s and its error exceeds band_deg (one J7 count is 0.00044 deg),
+  # the integral runs 1 + boost times as fast: the stuck loop is open, so this cannot
+  # destabilise it, and the first count of motion ends it.
+  standstill_integral:
+    boost: 4.0
+    after_s: 0.02
+    band_deg: 0.0005
   # A controlled stop (the stop service, lost commands) fades its deceleration out
   # linearly over this time instead of ending it at the joints' limits: a deceleration
   # that ends at once is a step of acceleration, and the links, carried on in it by the

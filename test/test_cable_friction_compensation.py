@@ -93,3 +93,22 @@ def test_zero_fraction_switches_the_compensation_off():
     comp = MotorFrictionCompensation.from_config({"motor_coulomb_fraction": 0.0, "full_at_counts": 2.0},
                                                  np.full(MODEL.n, 0.05), np.full(MODEL.n, 1e-5), Coupling(MODEL.n))
     assert not comp.active
+
+
+def test_a_wrist_motor_stuck_past_its_reference_is_freed_within_the_goal_time():
+    # A move of the soak (1 in about 800 there): the wrist overshoots by a few counts while settling and
+    # J7's motor sticks 7 counts past its reference. Without the integral boost at standstill it stayed
+    # 0.002 deg off for the whole 2 s goal time and the move ended ABORTED.
+    setup = make_setup(model=MODEL)
+    try:
+        setup.core.reset(MODEL.from_user([-21.193, 1.064, 42.577, 47.83, 85.45, -28.455, 64.505, 34.803]))
+        start = MODEL.from_user([-23.823, -9.55, 64.807, 41.326, 106.869, -16.694, 72.588, 27.628])
+        goal = MODEL.from_user([-6.449, -33.702, 66.556, 58.387, 105.863, 13.091, 81.146, 41.891])
+        assert run_move(setup, plan_joint(setup, start, 0.337), settle_s=0.05).succeeded
+        trace = run_move(setup, plan_joint(setup, goal, 0.913), settle_s=0.05)
+        assert trace.status.state == MotionState.SUCCEEDED, trace.status.message
+        assert trace.achieved_duration - trace.planned_duration < 0.5 * setup.tracker.tolerances.goal_time
+        error = np.abs(trace.final_q_encoder - goal)
+        assert np.all(error <= setup.tracker.tolerances.goal), np.degrees(error)
+    finally:
+        setup.close()

@@ -6,7 +6,7 @@ import pytest
 from dexter_driver.hardware.core import DriverCore
 from dexter_driver.hardware.encoder import Encoders
 from dexter_driver.pacing import Pacer
-from dexter_driver.hardware.pid import JointPid, PidGains
+from dexter_driver.hardware.pid import JointPid, PidGains, StandstillBoost
 from dexter_driver.hardware.reference import Horizon, validate_horizon
 from dexter_driver.hardware.sim import ArmSimulation
 from dexter_model.trajectory import SampledTrajectory
@@ -344,3 +344,46 @@ def test_pid_on_lists_matches_the_seed_law_without_saturation():
         np.testing.assert_allclose(tau, 100.0 * e + 50.0 * integral - 5.0 * v + ff, rtol=1e-12)
         integral += e * 0.001
     np.testing.assert_allclose(pid.integral, integral, rtol=1e-12)
+
+
+def test_the_integral_runs_faster_only_while_the_reading_stands_still_outside_the_band():
+    gains = PidGains(kp=np.full(2, 100.0), ki=np.full(2, 50.0), kd=np.zeros(2), setpoint_weight=np.ones(2),
+                     integral_limit=np.full(2, 1e9), effort_limit=np.full(2, 1e9))
+    boost = StandstillBoost(boost=4.0, after_steps=20, band=1e-4)
+    pid = JointPid(gains, 0.001, boost)
+    pid.reset([0.0, 0.0])
+    # J0 stands still 1e-3 rad off its reference; J1 stands still inside the band.
+    for k in range(60):
+        pid.update([1e-3, 5e-5], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0])
+        # The reading equals the one before from the second step on: boosted from the 21st.
+        steps_plain = min(k + 1, 20)
+        expected = 1e-3 * 0.001 * (steps_plain + 5.0 * (k + 1 - steps_plain))
+        np.testing.assert_allclose(pid.integral[0], expected, rtol=1e-12)
+    np.testing.assert_allclose(pid.integral[1], 60 * 5e-5 * 0.001, rtol=1e-12)  # inside the band: not boosted
+    # A reading that moves (a count each step) is integrated at the normal rate.
+    moving = JointPid(gains, 0.001, boost)
+    moving.reset([0.0, 0.0])
+    for k in range(60):
+        moving.update([1e-3, 1e-3], [0.0, 0.0], [1e-6 * k, 0.0], [0.0, 0.0], [0.0, 0.0])
+    assert moving.integral[0] < 60 * 1e-3 * 0.001 < moving.integral[1]
+    # After a reset the count starts again.
+    pid.reset([0.0, 0.0])
+    pid.update([1e-3, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0], [0.0, 0.0])
+    np.testing.assert_allclose(pid.integral[0], 1e-6, rtol=1e-12)
+
+
+@pytest.mark.parametrize("section, message", [
+    ({"boost": -1.0, "after_s": 0.02, "band_deg": 0.0005}, "boost must be finite and >= 0"),
+    ({"boost": 4.0, "after_s": 0.0001, "band_deg": 0.0005}, "at least one control period"),
+    ({"boost": 4.0, "after_s": 0.02, "band_deg": float("nan")}, "band_deg must be finite"),
+    ({"boost": 4.0, "after_s": 0.02}, "lacks 'band_deg'"),
+])
+def test_a_bad_standstill_section_is_refused_with_its_range(section, message):
+    with pytest.raises(ValueError, match=message):
+        StandstillBoost.from_config(section, 0.001)
+
+
+def test_the_standstill_section_gives_the_boost_and_no_section_none():
+    assert StandstillBoost.from_config(None, 0.001).boost == 0.0
+    boost = StandstillBoost.from_config({"boost": 4.0, "after_s": 0.02, "band_deg": 0.0005}, 0.001)
+    assert (boost.boost, boost.after_steps) == (4.0, 20) and boost.band == pytest.approx(np.radians(0.0005))

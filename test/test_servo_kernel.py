@@ -59,12 +59,16 @@ def test_encoders_pid_friction_and_transmissions_match_the_python_loops(python_p
         slow = DriverCore(MODEL, transmission="cable")
         try:
             rng = random.Random(2)
+            boosted = 0
             for k in range(300):
                 q, qd, ref, refv, ff = (floats(rng, 2.0), floats(rng, 1.0), floats(rng, 2.0), floats(rng, 1.0),
                                         floats(rng, 20.0))
                 if k % 3 == 0:  # within half a count of 0 (a count of -0.0 in C, 0 in Python) and on the limits
                     q = [v * 1e-9 for v in q]
                     ff = [v * 100.0 for v in ff]
+                if (k // 40) % 2:  # a reading that stays: the PID's integral boost at standstill
+                    q = held
+                held = q
                 for core in (fast, slow):
                     core.result = (core.encoders.read(q), core.pid.update(ref, refv, q, qd, ff),
                                    core.friction_compensation.added_to(ff, ref, q, core._effort_limit),
@@ -73,6 +77,8 @@ def test_encoders_pid_friction_and_transmissions_match_the_python_loops(python_p
                                    core.pid.integral.tolist())
                 for got, expected in zip(fast.result, slow.result):
                     assert bits(got) == bits(expected)
+                boosted += min(fast.pid._still) >= fast.pid.standstill.after_steps
+            assert boosted > 50 and fast.pid.standstill.boost > 0, "the standstill boost ran"
             assert drive is fast.drive and comp is fast.friction_compensation
         finally:
             slow.close()

@@ -213,53 +213,62 @@ static PyObject *encoders_read(PyObject *self, PyObject *const *args, Py_ssize_t
 
 /*
  * pid_update(reference, reference_velocity, position, velocity, feedforward, last, integral, jump,
- *            constants, period) -> torque list
- * JointPid.update; integral and jump are updated in place; constants holds
- * (kp, ki, kd, decay, unweighted, limit, bound) per joint.
+ *            still, last_position, constants, period, still_after) -> torque list
+ * JointPid.update; integral, jump, still and last_position are updated in place; constants holds
+ * (kp, ki, kd, decay, unweighted, limit, bound, boosted, band) per joint.
  */
 static PyObject *pid_update(PyObject *self, PyObject *const *args, Py_ssize_t nargs)
 {
-    if (nargs != 10) {
+    if (nargs != 13) {
         PyErr_SetString(PyExc_TypeError, "pid_update(reference, reference_velocity, position, velocity, "
-                                         "feedforward, last, integral, jump, constants, period)");
+                                         "feedforward, last, integral, jump, still, last_position, constants, "
+                                         "period, still_after)");
         return NULL;
     }
     Py_ssize_t n = PySequence_Size(args[0]);
     if (n < 0 || check_n(n) < 0)
         return NULL;
     double r[MAX_JOINTS], rv[MAX_JOINTS], y[MAX_JOINTS], v[MAX_JOINTS], ff[MAX_JOINTS], lr[MAX_JOINTS];
-    double integral[MAX_JOINTS], jump[MAX_JOINTS], torque[MAX_JOINTS];
-    double period = PyFloat_AsDouble(args[9]);
+    double integral[MAX_JOINTS], jump[MAX_JOINTS], still[MAX_JOINTS], ly[MAX_JOINTS], torque[MAX_JOINTS];
+    double period = PyFloat_AsDouble(args[11]);
+    double still_after = PyErr_Occurred() ? 0.0 : PyFloat_AsDouble(args[12]);
     if (PyErr_Occurred() || read_floats(args[0], r, n, "reference") < 0
         || read_floats(args[1], rv, n, "reference_velocity") < 0 || read_floats(args[2], y, n, "position") < 0
         || read_floats(args[3], v, n, "velocity") < 0 || read_floats(args[4], ff, n, "feedforward") < 0
         || read_floats(args[5], lr, n, "last reference") < 0 || read_floats(args[6], integral, n, "integral") < 0
-        || read_floats(args[7], jump, n, "jump") < 0)
+        || read_floats(args[7], jump, n, "jump") < 0 || read_floats(args[8], still, n, "still") < 0
+        || read_floats(args[9], ly, n, "last position") < 0)
         return NULL;
     Doubles k;
-    if (doubles_get(args[8], &k, "constants") < 0)
+    if (doubles_get(args[10], &k, "constants") < 0)
         return NULL;
-    if (k.len < 7 * n) {
+    if (k.len < 9 * n) {
         PyBuffer_Release(&k.view);
-        PyErr_SetString(PyExc_ValueError, "constants needs seven values per joint");
+        PyErr_SetString(PyExc_ValueError, "constants needs nine values per joint");
         return NULL;
     }
     for (Py_ssize_t j = 0; j < n; j++) {
-        const double *c = k.data + 7 * j;
+        const double *c = k.data + 9 * j;
         double kp = c[0], ki = c[1], kd = c[2], decay = c[3], unweighted = c[4], limit = c[5], bound = c[6];
+        double boosted = c[7], band = c[8];
         double jp = jump[j] * decay + (r[j] - lr[j] - rv[j] * period);
         jump[j] = jp;
         double error = r[j] - unweighted * jp - y[j];
         double raw = kp * error + ki * integral[j] + kd * (rv[j] - v[j]) + ff[j];
         double tau = raw > limit ? limit : (raw < -limit ? -limit : raw);
+        double st = y[j] == ly[j] ? still[j] + 1.0 : 0.0;
+        still[j] = st;
+        ly[j] = y[j];
         if (tau == raw || raw * error <= 0.0) {
-            double i = integral[j] + error * period;
+            double rate = (st >= still_after && (error > band || error < -band)) ? boosted : 1.0;
+            double i = integral[j] + rate * error * period;
             integral[j] = i > bound ? bound : (i < -bound ? -bound : i);
         }
         torque[j] = tau;
     }
     PyBuffer_Release(&k.view);
-    if (store_floats(args[6], integral, n, "integral") < 0 || store_floats(args[7], jump, n, "jump") < 0)
+    if (store_floats(args[6], integral, n, "integral") < 0 || store_floats(args[7], jump, n, "jump") < 0
+        || store_floats(args[8], still, n, "still") < 0 || store_floats(args[9], ly, n, "last position") < 0)
         return NULL;
     return new_list(torque, n);
 }

@@ -33,7 +33,7 @@ from dexter_model import transmission_statics
 from .encoder import Encoders
 from .friction_compensation import MotorFrictionCompensation
 from .measurement import Measurement
-from .pid import JointPid, PidGains
+from .pid import JointPid, PidGains, StandstillBoost
 from .reference import Horizon, stop_ramp, validate_horizon
 from .requests import Hold, LoopStatistics, Stop, Track
 from .servo_kernel import decoupling
@@ -103,7 +103,8 @@ class DriverCore:
             self.friction_compensation = MotorFrictionCompensation.from_config(
                 servo["friction_compensation"], self.drive.params.reflected_coulomb, self.encoders.rad_per_count,
                 self.drive.coupling)
-        self.pid = JointPid(gains, self.period)
+        self.pid = JointPid(gains, self.period, StandstillBoost.from_config(servo.get("standstill_integral"),
+                                                                            self.period))
         #: Seconds over which a stop's deceleration fades out (the cable modes; see stop_ramp).
         self.stop_taper = stop_taper_s(model.config, self.transmission)
         self._effort_limit = gains.effort_limit.tolist()

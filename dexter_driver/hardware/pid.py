@@ -16,6 +16,14 @@ Practical refinements, all standard for joint servos:
   the output is saturated in the direction of the error) and a clamp of the
   integral torque.
 * **Saturation** at the joint effort limits.
+* **Integral boost at standstill** (optional, :class:`StandstillBoost`; the cable arm's
+  servo): while a joint's encoder reading has not changed for a while and its error is
+  more than the band, the integral runs ``1 + boost`` times as fast. A motor stuck
+  by its Coulomb friction a few counts off its reference (after the small overshoot of a
+  settling wrist) is freed only when the integral has crossed the friction band ``2 fc``,
+  at the rate ``Ki |e|``: well over a second at the goal tolerance on the wrist. While
+  the motor sticks the loop is open (nothing moves), so the faster integral cannot
+  destabilise it; the first count of motion ends the boost.
 """
 
 from dataclasses import dataclass
@@ -83,6 +91,50 @@ class PidGains:
         return gains
 
 
+@dataclass(frozen=True)
+class StandstillBoost:
+    """Integral boost of joints at standstill (see the module).
+
+    Attributes
+    ----------
+    boost : float
+        Extra integration rate at standstill, times the normal one (>= 0; 0: none).
+    after_steps : int
+        Control periods the reading must stay unchanged before the boost (>= 1).
+    band : float
+        Error below which no boost is given, rad (>= 0).
+    """
+
+    boost: float = 0.0
+    after_steps: int = 1
+    band: float = 0.0
+
+    @classmethod
+    def from_config(cls, section, period):
+        """The boost of a ``standstill_integral`` section (``boost``, ``after_s``, ``band_deg``), or none
+        when ``section`` is None.
+
+        Raises
+        ------
+        ValueError
+            A missing key or a value out of its range, named with the range.
+        """
+        if section is None:
+            return cls()
+        try:
+            boost, after_s, band_deg = (float(section[k]) for k in ("boost", "after_s", "band_deg"))
+        except KeyError as missing:
+            raise ValueError(f"standstill_integral lacks {missing} (needs boost, after_s and band_deg)") from None
+        if not (np.isfinite(boost) and boost >= 0.0):
+            raise ValueError(f"standstill_integral.boost must be finite and >= 0, got {boost}")
+        if not (np.isfinite(after_s) and after_s >= period):
+            raise ValueError(f"standstill_integral.after_s must be at least one control period ({period} s), "
+                             f"got {after_s}")
+        if not (np.isfinite(band_deg) and band_deg >= 0.0):
+            raise ValueError(f"standstill_integral.band_deg must be finite and >= 0, got {band_deg}")
+        return cls(boost, int(round(after_s / period)), float(np.radians(band_deg)))
+
+
 class JointPid:
     """Discrete PID for all joints at a fixed period.
 
@@ -97,9 +149,11 @@ class JointPid:
         Per-joint gains.
     period : float
         Control period, s.
+    standstill : StandstillBoost, optional
+        Integral boost at standstill (default: none).
     """
 
-    def __init__(self, gains, period):
+    def __init__(self, gains, period, standstill=None):
         self.gains = gains
         self.period = float(period)
         with np.errstate(divide="ignore"):
@@ -108,18 +162,25 @@ class JointPid:
         safe_ki = np.where(has_ki, gains.ki, 1.0)
         n = gains.kp.size
         self.n = n
-        # Per joint: (kp, ki, kd, jump decay, unweighted fraction 1 - b, effort limit, integral bound).
-        # Unpredicted jumps fade into the P term with the integral time Kp/Ki.
+        self.standstill = standstill or StandstillBoost()
+        # Per joint: (kp, ki, kd, jump decay, unweighted fraction 1 - b, effort limit, integral bound,
+        # integration rate at standstill, error band of the boost). Unpredicted jumps fade into the P term
+        # with the integral time Kp/Ki.
         self._constants = list(zip(
             gains.kp.tolist(), gains.ki.tolist(), gains.kd.tolist(),
             np.exp(-self.period / integral_time).tolist(), (1.0 - gains.setpoint_weight).tolist(),
             gains.effort_limit.tolist(), np.where(has_ki, gains.integral_limit / safe_ki, 0.0).tolist(),
+            [1.0 + self.standstill.boost] * n, [self.standstill.band] * n,
         ))
         self._kernel_constants = doubles(self._constants)
+        self._still_after = float(self.standstill.after_steps)
         self._inverse_ki = np.where(has_ki, 1.0 / safe_ki, 0.0)
         self._integral = [0.0] * n
         self._jump = [0.0] * n
         self._last_reference = None
+        #: Per joint: control periods the reading has stayed unchanged, and the reading before.
+        self._still = [0.0] * n
+        self._last_position = [float("nan")] * n
 
     @property
     def integral(self):
@@ -131,6 +192,8 @@ class JointPid:
         self._jump = [0.0] * self.n
         self._last_reference = None if reference is None else [float(v) for v in reference]
         self._integral = [0.0] * self.n
+        self._still = [0.0] * self.n
+        self._last_position = [float("nan")] * self.n
         if integral_torque is not None:
             self.add_integral_torque(integral_torque)
 
@@ -164,25 +227,31 @@ class JointPid:
         """
         period = self.period
         last = self._last_reference if self._last_reference is not None else reference
-        integral, jump = self._integral, self._jump
+        integral, jump, still, last_position = self._integral, self._jump, self._still, self._last_position
         if KERNEL is not None:
             torque = KERNEL.pid_update(reference, reference_velocity, position, velocity, feedforward, last,
-                                       integral, jump, self._kernel_constants, period)
+                                       integral, jump, still, last_position, self._kernel_constants, period,
+                                       self._still_after)
             self._last_reference = list(reference)
             return torque
+        still_after = self._still_after
         torque = []
-        for j, (r, rv, y, v, ff, lr, i, jp, (kp, ki, kd, decay, unweighted, limit, bound)) in enumerate(
-                zip(reference, reference_velocity, position, velocity, feedforward, last, integral, jump,
-                    self._constants)):
+        for j, (r, rv, y, v, ff, lr, i, jp, st, ly, (kp, ki, kd, decay, unweighted, limit, bound, boosted, band)) \
+                in enumerate(zip(reference, reference_velocity, position, velocity, feedforward, last, integral,
+                                 jump, still, last_position, self._constants)):
             jp = jp * decay + (r - lr - rv * period)
             jump[j] = jp
             # The shaped error feeds P and I alike: the prefilter form of setpoint weighting.
             error = r - unweighted * jp - y
             raw = kp * error + ki * i + kd * (rv - v) + ff
             tau = limit if raw > limit else (-limit if raw < -limit else raw)
+            st = st + 1.0 if y == ly else 0.0
+            still[j] = st
+            last_position[j] = y
             # Conditional integration: do not wind up against the saturation.
             if tau == raw or raw * error <= 0.0:
-                i += error * period
+                rate = boosted if st >= still_after and (error > band or error < -band) else 1.0
+                i += rate * error * period
                 integral[j] = bound if i > bound else (-bound if i < -bound else i)
             torque.append(float(tau))
         self._last_reference = list(reference)
