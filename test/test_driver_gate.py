@@ -143,6 +143,6 @@ def test_a_hold_of_a_motion_whose_watchdog_tripped_is_stale(gate):
         core.step()
     assert core.tripped_motion == motion
     book.update(MotionStatus(motion_id=motion, state=MotionStatus.ABORTED, stamp=Time(sec=0, nanosec=4_000_000)))
-    assert "after the motion was ended" in core.hold(q, motion_id=motion)
+    assert "after its watchdog tripped (stale)" in core.hold(q, motion_id=motion)
     assert not g.apply(command(motion, 8_000_000, q, mode=JointCommand.MODE_HOLD))
     assert drops.count(reason=DropReason.NOT_THE_RUNNING_MOTION) == 1

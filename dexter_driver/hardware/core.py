@@ -204,9 +204,6 @@ class DriverCore:
             Motion the command belongs to.
         """
         motion_id = int(motion_id)
-        if motion_id and motion_id == self._tripped_motion:
-            with self._lock:
-                return self._refuse(f"command of motion {motion_id} after its watchdog tripped (stale)")
         times = float(stamp) + np.asarray(sample_times, dtype=float)
         position = np.asarray(position, dtype=float)
         velocity = np.asarray(velocity, dtype=float)
@@ -220,8 +217,9 @@ class DriverCore:
         horizon = Horizon(times, position.reshape(count, self.n), velocity.reshape(count, self.n),
                           effort.reshape(count, self.n), motion_id, stamp=float(stamp))
         with self._lock:  # checked with the slot taken: a stop of this motion is either after or refuses it
-            if motion_id and motion_id == self._closed_motion:
-                return self._refuse(f"command of motion {motion_id} after the motion was ended")
+            reason = self._ended_refusal("command", motion_id)
+            if reason:
+                return reason
             self._pending = Track(horizon)
         return ""
 
@@ -230,6 +228,17 @@ class DriverCore:
         self.stats.refused_commands += 1
         self.stats.last_refusal = reason
         return reason
+
+    def _ended_refusal(self, kind, motion_id):
+        """Refuse a ``kind`` ("command", "hold") of a motion the driver ended or whose watchdog tripped
+        (the lock held); returns the reason, "" when the motion may still command the arm."""
+        if not motion_id:
+            return ""
+        if motion_id == self._tripped_motion:
+            return self._refuse(f"{kind} of motion {motion_id} after its watchdog tripped (stale)")
+        if motion_id == self._closed_motion:
+            return self._refuse(f"{kind} of motion {motion_id} after the motion was ended")
+        return ""
 
     def hold(self, position=None, motion_id=0, ends=0):
         """Hold ``position`` (rad, validated against the limits) or, by default, the measured position.
@@ -247,9 +256,9 @@ class DriverCore:
                 return reason
             position = tuple(position.tolist())
         with self._lock:
-            if motion_id and motion_id in (self._closed_motion, self._tripped_motion):
-                return self._refuse(f"hold of motion {motion_id} after the motion was ended"
-                                    + (" (its watchdog tripped: stale)" if motion_id == self._tripped_motion else ""))
+            reason = self._ended_refusal("hold", int(motion_id))
+            if reason:
+                return reason
             self._pending = Hold(position)
             self._closed_motion = int(ends) or self._closed_motion
         return ""
