@@ -5,7 +5,8 @@ a random walk of joint moves, each to a target within +-30 deg of the one before
 the limits by 0.2 rad), velocity ratio uniform in [0.3, 1], the same seeded moves twice: once with the
 configured ``transmission.standstill_integral`` and once with its boost at 0 (the servo before it).
 Then the same for the soak's move that ended ABORTED (a wrist motor stuck past its reference: see
-``config/dexter.yaml``), from 40 random approaches.
+``config/dexter.yaml``), from 40 approaches: the one after which it stalls again without the boost
+(``test/test_cable_friction_compensation.py``) and 39 random ones.
 
 Per run: moves that did not end SUCCEEDED (the goal held 0.1 s within 2 s of the planned end), the time
 from the planned end to SUCCEEDED (median, p90, max), and the largest final joint error in encoder space.
@@ -35,6 +36,9 @@ from dexter_testing.closed_loop import make_setup, plan_joint, run_move  # noqa:
 SOAK_START_DEG = [-23.823, -9.55, 64.807, 41.326, 106.869, -16.694, 72.588, 27.628]
 SOAK_GOAL_DEG = [-6.449, -33.702, 66.556, 58.387, 105.863, 13.091, 81.146, 41.891]
 SOAK_VELOCITY = 0.913
+#: An approach to its start after which it stalls again without the boost (the regression test's), user deg.
+STALLING_APPROACH_DEG = [-21.193, 1.064, 42.577, 47.83, 85.45, -28.455, 64.505, 34.803]
+STALLING_APPROACH_VELOCITY = 0.337
 
 
 def model_with_boost(boost):
@@ -57,12 +61,14 @@ def random_walk(model, moves, seed):
 
 
 def soak_approaches(model, count, seed):
-    """``count`` (pre-position rad, velocity ratio) approaches to the soak move's start."""
+    """``count`` (pre-position rad, velocity ratio) approaches to the soak move's start: the stalling one,
+    then random ones."""
     rng = np.random.default_rng(seed)
     start = model.from_user(SOAK_START_DEG)
     lower, upper = model.limits.lower + 0.1, model.limits.upper - 0.1
-    return [(np.clip(start + np.radians(rng.uniform(-30.0, 30.0, model.n)), lower, upper),
-             float(rng.uniform(0.3, 1.0))) for _ in range(count)]
+    return [(model.from_user(STALLING_APPROACH_DEG), STALLING_APPROACH_VELOCITY)] + [
+        (np.clip(start + np.radians(rng.uniform(-30.0, 30.0, model.n)), lower, upper), float(rng.uniform(0.3, 1.0)))
+        for _ in range(count - 1)]
 
 
 def settle(setup, goal, velocity):
