@@ -159,7 +159,7 @@ transmission:
   # above pushes a motor towards its reference; one that overshoots it by a few counts
   # while settling stops there with the friction on the side it came from, and only the
   # integral frees it, crossing the band 2 fc at Ki |e|: at the goal tolerance on J7,
-  # 0.1 N m at 0.07 N m/s, about 1.4 s. A soak move (1 in about 800) ended ABORTED so,
+  # 0.1 N m at 0.07 N m/s, about 1.4 s. A soak move (1 of 2,020) ended ABORTED so,
   # J7 stuck 0.0021 deg off for the 2 s goal time. While a joint's reading has not
   # changed for after_s and its error exceeds band_deg (one J7 count is 0.00044 deg),
   # the integral runs 1 + boost times as fast: the stuck loop is open, so this cannot

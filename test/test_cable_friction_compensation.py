@@ -96,7 +96,7 @@ def test_zero_fraction_switches_the_compensation_off():
 
 
 def test_a_wrist_motor_stuck_past_its_reference_is_freed_within_the_goal_time():
-    # A move of the soak (1 in about 800 there): the wrist overshoots by a few counts while settling and
+    # A move of the soak (1 of its 2,020): the wrist overshoots by a few counts while settling and
     # J7's motor sticks 7 counts past its reference. Without the integral boost at standstill it stayed
     # 0.002 deg off for the whole 2 s goal time and the move ended ABORTED.
     setup = make_setup(model=MODEL)
