@@ -6,7 +6,7 @@ the limits by 0.2 rad), velocity ratio uniform in [0.3, 1], the same seeded move
 configured ``transmission.standstill_integral`` and once with its boost at 0 (the servo before it).
 Then the same for the soak's move that ended ABORTED (a wrist motor stuck past its reference: see
 ``config/dexter.yaml``), from 40 approaches: the one after which it stalls again without the boost
-(``test/test_cable_friction_compensation.py``) and 39 random ones.
+(``dexter_testing.settle_cases.SOAK_WRIST_STALL``) and 39 random ones.
 
 Per run: moves that did not end SUCCEEDED (the goal held 0.1 s within 2 s of the planned end), the time
 from the planned end to SUCCEEDED (median, p90, max), and the largest final joint error in encoder space.
@@ -31,14 +31,10 @@ from _report import machine_line, pct, table  # noqa: E402
 
 from dexter_model import RobotModel  # noqa: E402
 from dexter_testing.closed_loop import make_setup, plan_joint, run_move  # noqa: E402
+from dexter_testing.settle_cases import SOAK_WRIST_STALL  # noqa: E402
 
-#: The soak's move that ended ABORTED without the boost (user degrees, velocity ratio).
-SOAK_START_DEG = [-23.823, -9.55, 64.807, 41.326, 106.869, -16.694, 72.588, 27.628]
-SOAK_GOAL_DEG = [-6.449, -33.702, 66.556, 58.387, 105.863, 13.091, 81.146, 41.891]
-SOAK_VELOCITY = 0.913
-#: An approach to its start after which it stalls again without the boost (the regression test's), user deg.
-STALLING_APPROACH_DEG = [-21.193, 1.064, 42.577, 47.83, 85.45, -28.455, 64.505, 34.803]
-STALLING_APPROACH_VELOCITY = 0.337
+#: How long each move holds after its terminal status before the next one, s.
+SETTLE_S = 0.02
 
 
 def model_with_boost(boost):
@@ -61,24 +57,28 @@ def random_walk(model, moves, seed):
 
 
 def soak_approaches(model, count, seed):
-    """``count`` (pre-position rad, velocity ratio) approaches to the soak move's start: the stalling one,
-    then random ones."""
+    """``count`` (pre-position rad, velocity ratio) approaches to the soak move's start: the stalling one
+    (None: the case's own), then random ones."""
     rng = np.random.default_rng(seed)
-    start = model.from_user(SOAK_START_DEG)
+    start = SOAK_WRIST_STALL.start(model)
     lower, upper = model.limits.lower + 0.1, model.limits.upper - 0.1
-    return [(model.from_user(STALLING_APPROACH_DEG), STALLING_APPROACH_VELOCITY)] + [
+    return [(None, None)] + [
         (np.clip(start + np.radians(rng.uniform(-30.0, 30.0, model.n)), lower, upper), float(rng.uniform(0.3, 1.0)))
         for _ in range(count - 1)]
 
 
+def outcome(trace, goal):
+    """(succeeded, s from the planned end to the terminal status, largest final error deg) of a move."""
+    error = float(np.degrees(np.abs(trace.final_q_encoder - goal)).max())
+    return trace.succeeded, trace.achieved_duration - trace.planned_duration, error
+
+
 def settle(setup, goal, velocity):
-    """Run one joint move; returns (succeeded, s from the planned end to the terminal status, error deg)."""
+    """Run one joint move; returns its ``outcome``."""
     move = plan_joint(setup, goal, velocity)
     if not move.success:
         raise RuntimeError(f"the planner refused a benchmark move: {move.reason}")
-    trace = run_move(setup, move, settle_s=0.02)
-    error = float(np.degrees(np.abs(trace.final_q_encoder - goal)).max())
-    return trace.succeeded, trace.achieved_duration - trace.planned_duration, error
+    return outcome(run_move(setup, move, settle_s=SETTLE_S), goal)
 
 
 def run_walk(boost, walk):
@@ -92,13 +92,12 @@ def run_walk(boost, walk):
 def run_soak_move(boost, approaches):
     model = model_with_boost(boost)
     setup = make_setup(model=model)
-    start, goal = model.from_user(SOAK_START_DEG), model.from_user(SOAK_GOAL_DEG)
+    goal = SOAK_WRIST_STALL.goal(model)
     results = []
     try:
         for pre, velocity in approaches:
-            setup.core.reset(pre)
-            settle(setup, start, velocity)
-            results.append(settle(setup, goal, SOAK_VELOCITY))
+            SOAK_WRIST_STALL.approach(setup, pre, velocity, settle_s=SETTLE_S)
+            results.append(outcome(SOAK_WRIST_STALL.to_goal(setup, settle_s=SETTLE_S), goal))
     finally:
         setup.close()
     return results

@@ -313,6 +313,10 @@ class Tracker:
                 late = m.limits.goal_time
                 text = (f"goal tolerance violated {late:.3f} s after the trajectory's end" if m.followed
                         else f"goal not reached {late:.1f} s after the planned end")
+                if inside:
+                    # Inside at this instant, but not for long enough: say so, or the error looks fine.
+                    detail += (f"; inside the tolerance only for the last {t - m.settled_since:.3f} s "
+                               f"of the {m.settle_time:.3f} s it must hold")
                 return self._end(MotionState.ABORTED, errors, f"{text}: {detail}; arm holding",
                                  error_code=ErrorCode.GOAL_TOLERANCE_VIOLATED)
         effort = self._horizon_feedforward(Q, QD, QDD)

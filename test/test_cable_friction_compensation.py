@@ -16,10 +16,19 @@ from dexter_model import RobotModel
 from dexter_model.coupling import Coupling
 from dexter_model.motion_state import MotionState
 from dexter_testing.closed_loop import make_setup, plan_joint, run_move
+from dexter_testing.settle_cases import SOAK_WRIST_STALL
 
 MODEL = RobotModel.from_yaml("dexter")
 REFERENCE_MOVE_DEG = [90, 30, -40, 60, 10, 45, -30, 20]
 SECTION = MODEL.config["transmission"]["friction_compensation"]
+
+
+def assert_settled_inside_the_goal(setup, trace, goal):
+    """SUCCEEDED, settled well before the goal time ran out, every joint inside the goal tolerance."""
+    assert trace.status.state == MotionState.SUCCEEDED, trace.status.message
+    assert trace.achieved_duration - trace.planned_duration < 0.5 * setup.tracker.tolerances.goal_time
+    error = np.abs(trace.final_q_encoder - goal)
+    assert np.all(error <= setup.tracker.tolerances.goal), np.degrees(error)
 
 
 @pytest.mark.parametrize("mode", ["pd_gravity", "pid_only"])
@@ -29,12 +38,7 @@ def test_reference_move_of_the_cable_arm_settles_inside_the_goal_tolerance(mode)
         goal = MODEL.from_user(REFERENCE_MOVE_DEG)
         move = plan_joint(setup, goal, 1.0)
         assert move.success, move.reason
-        trace = run_move(setup, move, settle_s=0.2)
-        assert trace.status.state == MotionState.SUCCEEDED, trace.status.message
-        # Settled well before the goal time runs out (it ran out at 2 s without the compensation).
-        assert trace.achieved_duration - trace.planned_duration < 0.5 * setup.tracker.tolerances.goal_time
-        error = np.abs(trace.final_q_encoder - goal)
-        assert np.all(error <= setup.tracker.tolerances.goal), np.degrees(error)
+        assert_settled_inside_the_goal(setup, run_move(setup, move, settle_s=0.2), goal)
     finally:
         setup.close()
 
@@ -96,19 +100,12 @@ def test_zero_fraction_switches_the_compensation_off():
 
 
 def test_a_wrist_motor_stuck_past_its_reference_is_freed_within_the_goal_time():
-    # A move of the soak (1 of its 2,020): the wrist overshoots by a few counts while settling and
-    # J7's motor sticks 7 counts past its reference. Without the integral boost at standstill it stayed
-    # 0.002 deg off for the whole 2 s goal time and the move ended ABORTED.
+    # SOAK_WRIST_STALL: J7's motor sticks 7 counts past its reference after the wrist overshoots while
+    # settling. Without the integral boost at standstill it stayed 0.002 deg off for the whole 2 s goal
+    # time and the move ended ABORTED.
     setup = make_setup(model=MODEL)
     try:
-        setup.core.reset(MODEL.from_user([-21.193, 1.064, 42.577, 47.83, 85.45, -28.455, 64.505, 34.803]))
-        start = MODEL.from_user([-23.823, -9.55, 64.807, 41.326, 106.869, -16.694, 72.588, 27.628])
-        goal = MODEL.from_user([-6.449, -33.702, 66.556, 58.387, 105.863, 13.091, 81.146, 41.891])
-        assert run_move(setup, plan_joint(setup, start, 0.337), settle_s=0.05).succeeded
-        trace = run_move(setup, plan_joint(setup, goal, 0.913), settle_s=0.05)
-        assert trace.status.state == MotionState.SUCCEEDED, trace.status.message
-        assert trace.achieved_duration - trace.planned_duration < 0.5 * setup.tracker.tolerances.goal_time
-        error = np.abs(trace.final_q_encoder - goal)
-        assert np.all(error <= setup.tracker.tolerances.goal), np.degrees(error)
+        assert SOAK_WRIST_STALL.approach(setup).succeeded
+        assert_settled_inside_the_goal(setup, SOAK_WRIST_STALL.to_goal(setup), SOAK_WRIST_STALL.goal(MODEL))
     finally:
         setup.close()

@@ -3,6 +3,7 @@
 import copy
 import dataclasses
 import math
+import re
 
 import numpy as np
 import pytest
@@ -115,6 +116,23 @@ def test_success_needs_the_goal_held_for_the_settle_time(dynamics):
         t += 0.004
     success_time = [s for s in states if s[1] == MotionState.SUCCEEDED][0][0]
     assert success_time >= 0.01 + CONTROLLER["settle_time_s"] - 1e-9
+
+
+def test_a_goal_reached_too_late_to_be_held_aborts_and_says_how_long_it_held(dynamics):
+    tr = Tracker.from_config(MODEL, dynamics)
+    q = MODEL.home.copy()
+    tr.start(4, False, np.array([0.0, 0.01]), np.vstack([q, q]), np.zeros((2, 8)), np.zeros((2, 8)))
+    off = q + 2.0 * tr.tolerances.goal
+    late = 0.01 + tr.tolerances.goal_time
+    inside_from = late - 0.5 * tr.tolerances.settle_time  # reaches the goal half a settle time too late
+    t, status = 0.0, None
+    while tr.active:
+        _, status = tr.update(t, q if t >= inside_from else off, np.zeros(8))
+        t += 0.004
+    assert status.state == MotionState.ABORTED and status.error_code == ErrorCode.GOAL_TOLERANCE_VIOLATED
+    assert "goal not reached" in status.message and "inside the tolerance only for the last" in status.message
+    held = float(re.search(r"last ([0-9.]+) s of the ([0-9.]+) s it must hold", status.message).group(1))
+    assert held == pytest.approx(0.5 * tr.tolerances.settle_time, abs=0.005)
 
 
 def test_stop_ends_the_motion(dynamics):
