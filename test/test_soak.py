@@ -17,8 +17,8 @@ from dexter_testing.suite import Suite, home_arm
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
-MOVES = 60
-#: Offsets of the targets, deg: smaller than the benchmark's 30 so that 60 moves fit in a few minutes here.
+MOVES = 100
+#: Offsets of the targets, deg: smaller than the benchmark's 30 so that 100 moves fit in a few minutes here.
 SPAN_DEG = 10.0
 MB = 1024.0 * 1024.0
 
