@@ -11,6 +11,7 @@ from sensor_msgs.msg import JointState
 
 from cli_harness import DEXTER, UpProcess, alive, dexter, dexter_json, dexter_on_terminal, png_pixels
 from dexter_interfaces.msg import MotionStatus
+from dexter_interfaces.srv import ReadArmQ
 from dexter_model import RobotModel
 from dexter_testing.client import stamp_s, wait_until
 
@@ -106,12 +107,18 @@ def test_cartesian_moves(suite):
     (["move-c7", "500", "-600", "0", "75", "90", "90", "--elbow", "90", "--j0", "200"], ["J0 limits [-175.0, 175.0]"]),
     (["move-c", "500", "-600", "0", "75", "90", "90"], ["--elbow"]),
 ])
-def test_bad_input_exits_2_naming_the_field_and_the_limit(suite, args, words):
-    before = dexter_json("q")[1]["q"]
+def test_bad_input_exits_2_naming_the_field_and_the_limit(suite, client, args, words):
+    # The arm is read through the test's own client: the command under test is the only `dexter` started.
+    def q_deg():
+        reply = client.call_until_answered(ReadArmQ, "/dexter/read_arm_q")
+        assert reply.success, reply.message
+        return list(reply.q)
+
+    before = q_deg()
     result = dexter(*args)
     assert result.returncode == 2, result.stdout + result.stderr
     assert all(w in result.stderr for w in words), result.stderr
-    np.testing.assert_allclose(dexter_json("q")[1]["q"], before, atol=0.005)
+    np.testing.assert_allclose(q_deg(), before, atol=0.005)
 
 
 def test_unreachable_pose_exits_1_with_the_reason(suite):
