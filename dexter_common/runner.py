@@ -20,7 +20,8 @@ def run_node(node_factory, args=None, executor_factory=None):
     Returns
     -------
     int
-        Process exit code.
+        Process exit code: 1 when the node failed (start-up included), 0 when it was stopped (Ctrl-C,
+        SIGTERM, ``rclpy.shutdown``), also if rclpy raised something else once the context was shut down.
     """
     ensure_localhost_discovery()
     import rclpy
@@ -37,8 +38,14 @@ def run_node(node_factory, args=None, executor_factory=None):
     except (KeyboardInterrupt, ExternalShutdownException):
         pass
     except Exception as error:  # noqa: BLE001 - report any start-up failure clearly, then exit non-zero
-        print(f"error: {error}", file=sys.stderr)
-        code = 1
+        if rclpy.ok():
+            print(f"error: {error}", file=sys.stderr)
+            code = 1
+        else:
+            # A signal had already shut the context down. Under load rclpy can then raise from an entity it
+            # was still using (pybind11's "Unable to convert call argument ...") instead of
+            # ExternalShutdownException: the node was stopping as asked, so this is a clean stop, said once.
+            print(f"note: {type(error).__name__} raised while shutting down, ignored: {error}", file=sys.stderr)
     finally:
         if node is not None:
             close = getattr(node, "close", None)

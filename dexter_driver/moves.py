@@ -150,7 +150,7 @@ class MoveRunner:
             return
         self.core.stop(ends=record.preempts[0])
         for motion_id in record.preempts:
-            self.request_pub.publish(MotionRequest(type=MotionRequest.TYPE_STOP, motion_id=motion_id))
+            self.request_pub.publish(self._stop_request(motion_id))
 
     def _plausible(self, msg):
         """Reason to drop a ``motion_status`` message (a :class:`DropReason`, detail), or None.
@@ -206,8 +206,15 @@ class MoveRunner:
         self.core.stop(ends=active)
         stopped = self.book.stop(message, motion_id)
         if stopped is not None:
-            self.request_pub.publish(MotionRequest(type=MotionRequest.TYPE_STOP, motion_id=stopped))
+            self.request_pub.publish(self._stop_request(stopped))
         return stopped
+
+    def _stop_request(self, motion_id):
+        """The TYPE_STOP request of ``motion_id``, stamped with the newest measurement (the controller's
+        STOPPED status carries that stamp: when the stop was asked, in sim time)."""
+        request = MotionRequest(type=MotionRequest.TYPE_STOP, motion_id=motion_id)
+        ns_to_stamp(self.epoch_ns + self.core.measurement().stamp_ns, request.stamp)
+        return request
 
     def check_deadlines(self):
         """Re-send an unanswered request; fail a motion whose planner/controller went silent (wall budget)."""

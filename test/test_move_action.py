@@ -7,6 +7,7 @@ from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
 
 from dexter_interfaces.action import MoveArm
+from dexter_interfaces.msg import MotionStatus
 from dexter_interfaces.srv import MoveArmQ
 from dexter_model import RobotModel
 from dexter_testing.client import stamp_s, wait_until
@@ -154,6 +155,7 @@ def test_unreachable_pose_is_rejected_by_the_planner(action, client):
 
 def test_cancel_stops_the_arm_and_it_holds(action, client):
     states = client.collect(JointState, "/dexter/joint_states")
+    statuses = client.collect(MotionStatus, "/dexter/motion_status")
     handle, feedback = action.send(goal_q(HOME_DEG + [60.0, 0, 0, 0, 0, 0, 0, 0], velocity=0.5))
     wait_until(lambda: any(f.progress > 0.2 for f in feedback), 60, what="progress")
     cancel = client.in_spin_thread(handle.cancel_goal_async)
@@ -162,7 +164,10 @@ def test_cancel_stops_the_arm_and_it_holds(action, client):
     status, result = action.result(handle)
     assert status == GoalStatus.STATUS_CANCELED and result.error_code == Result.ERROR_CANCELED
     assert "controlled stop" in result.message
-    stopped_at = stamp_s(states[-1])
+    # The STOPPED status carries the sim time of the stop; the newest state this client has taken can lag it.
+    wait_until(lambda: any(s.state == MotionStatus.STOPPED for s in statuses), 30, what="STOPPED status")
+    stopped_at = stamp_s([s for s in statuses if s.state == MotionStatus.STOPPED][-1])
+    assert stopped_at > stamp_s(states[0])
     wait_until(lambda: stamp_s(states[-1]) > stopped_at + 1.5, 60, what="1.5 s of sim time")
     late = np.degrees([m.position[0] for m in states if stamp_s(m) > stopped_at + 1.0])
     assert np.ptp(late) < 0.01 and late[-1] < HOME_DEG[0] + 59.0

@@ -188,6 +188,7 @@ def test_a_new_goal_preempts_the_running_one_without_a_jump(fjt, client):
 
 def test_cancel_is_a_controlled_stop(fjt, client):
     states = client.collect(JointState, "/dexter/joint_states")
+    statuses = status_log(client)
     q0 = measured(client)
     run = fjt.send(fjt.goal(moveit_style_trajectory(NAMES, q0, q0 + 3 * OFFSET, 4.0)))
     wait_until(lambda: len(run.feedback) > 60, 60, what="the goal under way")
@@ -196,7 +197,10 @@ def test_cancel_is_a_controlled_stop(fjt, client):
     run.wait()
     assert run.status == GoalStatus.STATUS_CANCELED
     assert run.result.error_code == Result.SUCCESSFUL and "controlled stop" in run.result.error_string
-    stopped_at = stamp_s(states[-1])
+    # When the stop happened, in sim time: the controller's STOPPED status, not the newest state this client
+    # has taken, which on a loaded machine can lag the simulation by a second and more.
+    stopped_at = stamp_s(ended(statuses, MotionStatus.STOPPED))
+    assert stopped_at > stamp_s(states[0])  # stamped with the sim time of the stop, not 0
     wait_until(lambda: stamp_s(states[-1]) > stopped_at + 2.0, 60, what="2 s of sim time")
     late = np.array([m.position for m in states if stamp_s(m) > stopped_at + 1.0])
     assert np.degrees(np.ptp(late, axis=0)).max() < 0.01  # at rest and holding
@@ -306,6 +310,7 @@ def test_the_stop_service_ends_a_goal(fjt, client):
 
 def test_a_preempting_goal_the_planner_refuses_stops_the_arm_in_a_controlled_way(fjt, client):
     states = client.collect(JointState, "/dexter/joint_states")
+    statuses = status_log(client)
     q0 = measured(client)
     first = fjt.send(fjt.goal(moveit_style_trajectory(NAMES, q0, q0 + 3 * OFFSET, 4.0)))
     wait_until(lambda: len(first.feedback) > 40, 60, what="the first goal under way")
@@ -319,7 +324,10 @@ def test_a_preempting_goal_the_planner_refuses_stops_the_arm_in_a_controlled_way
     assert first.wait().result.error_code == Result.INVALID_GOAL and "preempted" in first.result.error_string
     assert second.status == GoalStatus.STATUS_ABORTED and second.result.error_code == Result.INVALID_GOAL
     assert "between points 0 and 1 takes J7 to" in second.result.error_string
-    stopped_at = stamp_s(states[-1])
+    # When the stop happened, in sim time: the controller's STOPPED status, not the newest state this client
+    # has taken, which on a loaded machine can lag the simulation by a second and more.
+    stopped_at = stamp_s(ended(statuses, MotionStatus.STOPPED))
+    assert stopped_at > stamp_s(states[0])  # stamped with the sim time of the stop, not 0
     wait_until(lambda: stamp_s(states[-1]) > stopped_at + 2.0, 60, what="2 s of sim time")
     positions = np.array([m.position for m in states])
     assert np.degrees(np.abs(np.diff(positions, axis=0))).max() < 0.3  # no jump

@@ -140,7 +140,9 @@ def test_stop_mid_move_holds(ready):
     response = ready.call(Trigger, "/dexter/stop")
     assert response.success and "stopped" in response.message
     wait_until(lambda: any(s.state == MotionStatus.STOPPED for s in statuses), 30, what="STOPPED status")
-    stopped_at = stamp_s(states[-1])
+    # The STOPPED status carries the sim time of the stop; the newest state this client has taken can lag it.
+    stopped_at = stamp_s([s for s in statuses if s.state == MotionStatus.STOPPED][-1])
+    assert stopped_at > stamp_s(states[0])
     wait_until(lambda: stamp_s(states[-1]) > stopped_at + 2.0, 60, what="2 s of sim time")
     late = np.array([m.position[0] for m in states if stamp_s(m) > stopped_at + 1.0])
     assert np.degrees(np.ptp(late)) < 0.01  # at rest and holding

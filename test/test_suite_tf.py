@@ -1,7 +1,5 @@
 """/tf, /tf_static and robot_description of the driver, received through ROS while the arm moves."""
 
-import time
-
 import numpy as np
 import pytest
 from rclpy.qos import DurabilityPolicy, QoSProfile, ReliabilityPolicy
@@ -75,21 +73,27 @@ def test_tf_frames_equal_the_model_fk_of_the_joint_states(ready):
     static = []
     ready.node.create_subscription(TFMessage, "/tf_static", static.append, LATCHED)
     assert move_q(ready, HOME_DEG + [25.0, -15.0, 20.0, 10.0, -25.0, 20.0, -30.0, 40.0], wait=False).success
-    wait_until(lambda: len(tf) > 60 and static, 60, what="/tf during the move and /tf_static")
-    time.sleep(0.5)
-    by_stamp = {(m.header.stamp.sec, m.header.stamp.nanosec): np.array(m.position) for m in states}
+
+    def pairs():
+        """(tf message, joint_states positions of the same stamp), for every /tf message received so far."""
+        by_stamp = {(m.header.stamp.sec, m.header.stamp.nanosec): np.array(m.position) for m in list(states)}
+        keys = [(m, (m.transforms[0].header.stamp.sec, m.transforms[0].header.stamp.nanosec)) for m in list(tf)]
+        return [(m, by_stamp[key]) for m, key in keys if key in by_stamp]
+
+    def enough(found):
+        return len(found) > 50 and sum(not np.allclose(q, MODEL.home, atol=1e-3) for _, q in found) > 20
+
+    # Waited for in matched pairs, not in /tf messages: on a loaded machine this client takes joint_states
+    # (250 Hz) later than /tf and can miss some of them (the publisher keeps the newest 10, topics.STREAM_DEPTH).
+    wait_until(lambda: static and enough(pairs()), 60, what="/tf with joint_states of the same stamps, and /tf_static")
+    received = list(tf)
+    found = pairs()
     frames = LinkFrames(MODEL)
     ee = static[0].transforms[1]
     assert (ee.header.frame_id, ee.child_frame_id) == ("link8", "ee_link")
-    matched, moving = 0, 0
-    for message in tf:
+    for message in received:
         assert [t.child_frame_id for t in message.transforms] == frames.children
-        stamp = message.transforms[0].header.stamp
-        q = by_stamp.get((stamp.sec, stamp.nanosec))
-        if q is None:
-            continue
-        matched += 1
-        moving += not np.allclose(q, MODEL.home, atol=1e-3)
+    for message, q in found:
         poses = compose(list(message.transforms) + [ee])
         dh = MODEL.frames(q)
         # link{i+1} has the origin of DH frame i (the joint axis) and the orientation turned by the joint.
@@ -99,8 +103,8 @@ def test_tf_frames_equal_the_model_fk_of_the_joint_states(ready):
             np.testing.assert_allclose(poses[f"link{i + 1}"][:3, :3], turned[:3, :3], atol=1e-9)
         np.testing.assert_allclose(poses["ee_link"][:3, 3], MODEL.fk(q)[:3, 3], atol=1e-9)
         np.testing.assert_allclose(poses["ee_link"][:3, :3], MODEL.fk(q)[:3, :3], atol=1e-9)
-    assert matched > 50 and moving > 20
-    stamps = np.array([stamp_s(m.transforms[0].header) for m in tf])
+    assert enough(found)
+    stamps = np.array([stamp_s(m.transforms[0].header) for m in received])
     # 50 Hz of sim time (every 5th joint_states sample).
     np.testing.assert_allclose(np.diff(stamps), 0.02, atol=1e-9)
     wait_until(lambda: not move_q(ready, HOME_DEG).message.startswith("busy"), 60, what="the move to end")
