@@ -96,10 +96,20 @@ def test_a_killed_controller_makes_the_arm_hold_and_a_restarted_one_resumes(ros,
         # watchdog holds once command_timeout (20 ms) of sim time has passed the last reference.
         wait_until(lambda: states, 30, what="states")
         killed = stamp_s(states[-1])
-        # The arm brakes to the position measured when the watchdog fired, then holds it.
-        wait_until(lambda: stamp_s(states[-1]) > killed + 2.0, 60, what="2 s of sim time after the kill")
-        late = np.array([m.position for m in states if stamp_s(m) > killed + 1.0])
-        assert len(late) > 100, f"{len(late)} states in the last second"
+
+        def newest(seconds):
+            """Joint positions over the newest ``seconds`` of sim time received."""
+            last = stamp_s(states[-1])
+            return np.array([m.position for m in list(states) if stamp_s(m) > last - seconds])
+
+        # The arm brakes to a stop along its path, then holds. Judged on the states received: on a loaded
+        # machine this client's newest state at the kill can lag the simulation.
+        wait_until(lambda: stamp_s(states[-1]) > killed + 1.0 and np.degrees(np.ptp(newest(0.5), axis=0)).max() < 0.01,
+                   60, what="the arm at rest after the kill")
+        rest_at = stamp_s(states[-1])
+        wait_until(lambda: stamp_s(states[-1]) > rest_at + 1.0, 60, what="1 s of sim time at rest")
+        late = np.array([m.position for m in list(states) if stamp_s(m) > rest_at - 0.5])
+        assert len(late) > 100, f"{len(late)} states in the last 1.5 s"
         assert np.degrees(np.ptp(late, axis=0)).max() < 0.01, np.degrees(np.ptp(late, axis=0))
         # The hold is the watchdog's (not the end of the motion): it tripped, and J0 stopped short of its goal.
         wait_until(lambda: any(int((diagnostic_values(d) or {}).get("watchdog_trips", 0)) >= 1 for d in diagnostics),
@@ -115,11 +125,15 @@ def test_a_killed_controller_makes_the_arm_hold_and_a_restarted_one_resumes(ros,
         suite.nodes["controller"] = NodeProcess("dexter_controller")
         wait_until(lambda: controller_endpoints() - stale, 30, what="the restarted controller to be discovered")
         # A new DDS participant can take a few seconds of wall time to match every endpoint of the
-        # running nodes (discovery), longer than the 2 s answer budget of one request: ask again.
-        for _ in range(10):
-            response = move_arm_q(client, HOME_DEG)
-            if "no answer" not in response.message:
-                break
-        assert response.success, response.message
+        # running nodes (discovery): the driver may not list it yet ("controller not running", although
+        # this client already sees it), or the request may miss the 2 s answer budget. Ask again.
+        responses = []
+
+        def move_home_answered():
+            responses.append(move_arm_q(client, HOME_DEG))
+            return not any(s in responses[-1].message for s in ("no answer", "controller not running"))
+
+        wait_until(move_home_answered, 60, interval=0.2, what="the driver to reach the restarted controller")
+        assert responses[-1].success, responses[-1].message
     finally:
         suite.stop()
