@@ -112,6 +112,13 @@ def move_arm_q(client, q_deg, velocity=1.0, wait=True, discovery_timeout=10.0, t
         time.sleep(0.2)
 
 
+def ended(statuses, state, timeout=30.0):
+    """The last motion_status of ``state`` among ``statuses`` (a list being filled), waited for: it may come
+    after the service's or the action's answer. Its stamp is the sim time the motion ended at."""
+    wait_until(lambda: any(s.state == state for s in statuses), timeout, what=f"a status {state}")
+    return [s for s in statuses if s.state == state][-1]
+
+
 def read_q(client, ns=NAMESPACE):
     """The measured joint angles from ``read_arm_q``, deg (numpy array)."""
     from dexter_interfaces.srv import ReadArmQ

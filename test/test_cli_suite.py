@@ -11,9 +11,9 @@ from sensor_msgs.msg import JointState
 
 from cli_harness import DEXTER, UpProcess, alive, dexter, dexter_json, dexter_on_terminal, png_pixels
 from dexter_interfaces.msg import MotionStatus
-from dexter_interfaces.srv import ReadArmQ
 from dexter_model import RobotModel
 from dexter_testing.client import stamp_s, wait_until
+from dexter_testing.suite import read_q
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
@@ -109,16 +109,11 @@ def test_cartesian_moves(suite):
 ])
 def test_bad_input_exits_2_naming_the_field_and_the_limit(suite, client, args, words):
     # The arm is read through the test's own client: the command under test is the only `dexter` started.
-    def q_deg():
-        reply = client.call_until_answered(ReadArmQ, "/dexter/read_arm_q")
-        assert reply.success, reply.message
-        return list(reply.q)
-
-    before = q_deg()
+    before = read_q(client)
     result = dexter(*args)
     assert result.returncode == 2, result.stdout + result.stderr
     assert all(w in result.stderr for w in words), result.stderr
-    np.testing.assert_allclose(q_deg(), before, atol=0.005)
+    np.testing.assert_allclose(read_q(client), before, atol=0.005)
 
 
 def test_unreachable_pose_exits_1_with_the_reason(suite):

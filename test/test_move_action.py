@@ -12,7 +12,7 @@ from dexter_interfaces.srv import MoveArmQ
 from dexter_model import RobotModel
 from dexter_testing.client import stamp_s, wait_until
 from dexter_testing.processes import NodeProcess
-from dexter_testing.suite import Suite, read_c, read_q
+from dexter_testing.suite import Suite, ended, read_c, read_q
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
@@ -165,8 +165,7 @@ def test_cancel_stops_the_arm_and_it_holds(action, client):
     assert status == GoalStatus.STATUS_CANCELED and result.error_code == Result.ERROR_CANCELED
     assert "controlled stop" in result.message
     # The STOPPED status carries the sim time of the stop; the newest state this client has taken can lag it.
-    wait_until(lambda: any(s.state == MotionStatus.STOPPED for s in statuses), 30, what="STOPPED status")
-    stopped_at = stamp_s([s for s in statuses if s.state == MotionStatus.STOPPED][-1])
+    stopped_at = stamp_s(ended(statuses, MotionStatus.STOPPED))
     assert stopped_at > stamp_s(states[0])
     wait_until(lambda: stamp_s(states[-1]) > stopped_at + 1.5, 60, what="1.5 s of sim time")
     late = np.degrees([m.position[0] for m in states if stamp_s(m) > stopped_at + 1.0])

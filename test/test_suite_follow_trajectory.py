@@ -21,7 +21,7 @@ from dexter_model import RobotModel
 from fjt_client import TrajectoryClient, duration_msg, joint_tolerances, moveit_style_trajectory
 from dexter_testing.client import stamp_s, wait_until
 from dexter_testing.suite import Suite
-from dexter_testing.suite import home_arm, wait_ready
+from dexter_testing.suite import ended, home_arm, wait_ready
 from dexter_testing.suite import move_arm_q as move_q
 
 
@@ -70,12 +70,6 @@ def status_log(client):
                                                    topics.STATUS)
     wait_until(lambda: subscription.get_publisher_count() >= 2, 30, what="motion_status publishers matched")
     return received
-
-
-def ended(statuses, state):
-    """The last status of ``state`` (waits for it: it may come after the action's result)."""
-    wait_until(lambda: any(s.state == state for s in statuses), 30, what=f"a status {state}")
-    return [s for s in statuses if s.state == state][-1]
 
 
 def measured(client):

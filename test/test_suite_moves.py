@@ -13,7 +13,7 @@ from dexter_interfaces.srv import MoveArmC, MoveArmC7
 from dexter_model import RobotModel
 from dexter_model.pose import pose_to_transform, rotation_error
 from dexter_testing.client import stamp_s, wait_until
-from dexter_testing.suite import Suite, home_arm, move_arm_q, read_c, read_q
+from dexter_testing.suite import Suite, ended, home_arm, move_arm_q, read_c, read_q
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
@@ -139,9 +139,8 @@ def test_stop_mid_move_holds(ready):
                what="progress")
     response = ready.call(Trigger, "/dexter/stop")
     assert response.success and "stopped" in response.message
-    wait_until(lambda: any(s.state == MotionStatus.STOPPED for s in statuses), 30, what="STOPPED status")
     # The STOPPED status carries the sim time of the stop; the newest state this client has taken can lag it.
-    stopped_at = stamp_s([s for s in statuses if s.state == MotionStatus.STOPPED][-1])
+    stopped_at = stamp_s(ended(statuses, MotionStatus.STOPPED))
     assert stopped_at > stamp_s(states[0])
     wait_until(lambda: stamp_s(states[-1]) > stopped_at + 2.0, 60, what="2 s of sim time")
     late = np.array([m.position[0] for m in states if stamp_s(m) > stopped_at + 1.0])

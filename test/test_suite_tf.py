@@ -11,7 +11,7 @@ from tf2_msgs.msg import TFMessage
 from dexter_model import RobotModel
 from dexter_model.link_frames import LinkFrames
 from dexter_model.urdf import build_urdf
-from dexter_testing.client import stamp_s, wait_until
+from dexter_testing.client import stamp_ns, stamp_s, wait_until
 from dexter_testing.suite import Suite
 from dexter_testing.suite import home_arm, wait_ready
 from dexter_testing.suite import move_arm_q as move_q
@@ -76,9 +76,9 @@ def test_tf_frames_equal_the_model_fk_of_the_joint_states(ready):
 
     def pairs():
         """(tf message, joint_states positions of the same stamp), for every /tf message received so far."""
-        by_stamp = {(m.header.stamp.sec, m.header.stamp.nanosec): np.array(m.position) for m in list(states)}
-        keys = [(m, (m.transforms[0].header.stamp.sec, m.transforms[0].header.stamp.nanosec)) for m in list(tf)]
-        return [(m, by_stamp[key]) for m, key in keys if key in by_stamp]
+        by_stamp = {stamp_ns(m): np.array(m.position) for m in list(states)}
+        found = [(m, by_stamp.get(stamp_ns(m.transforms[0]))) for m in list(tf)]
+        return [(m, q) for m, q in found if q is not None]
 
     def enough(found):
         return len(found) > 50 and sum(not np.allclose(q, MODEL.home, atol=1e-3) for _, q in found) > 20
