@@ -32,6 +32,7 @@ class RosClient:
         self._stop = threading.Event()
         self._clients = {}
         self._publishers = {}
+        self._subscriptions = []
         self._service_qos = service_qos
         self._thread = threading.Thread(target=self._spin, name=f"{name}-executor", daemon=True)
         self._thread.start()
@@ -103,8 +104,21 @@ class RosClient:
         received = []
         callback = received.append if transform is None else (lambda msg: received.append(transform(msg)))
         policy = ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT
-        self.node.create_subscription(msg_type, topic, callback, QoSProfile(depth=depth, reliability=policy))
+        self._subscriptions.append(
+            self.node.create_subscription(msg_type, topic, callback, QoSProfile(depth=depth, reliability=policy)))
         return received
+
+    def wait_matched(self, topic, timeout=30.0):
+        """Until every subscription of :meth:`collect` on ``topic`` is matched with a publisher.
+
+        A publisher in the graph is not yet a matched one: a message published before the match is never
+        delivered to a volatile reader (seen on a loaded machine: a whole second of ``motion_status`` missed).
+        """
+        mine = [s for s in self._subscriptions if s.topic_name == topic]
+        if not mine:
+            raise ValueError(f"no subscription of this client on {topic}")
+        wait_until(lambda: all(s.get_publisher_count() > 0 for s in mine), timeout,
+                   what=f"a publisher matched on {topic}")
 
     def publisher(self, msg_type, topic):
         """The (cached) reliable publisher (depth 10) on ``topic``."""

@@ -101,6 +101,15 @@ def reference_at(command, stamp):
             np.array([np.interp(t, times, velocity[:, j]) for j in range(n)]))
 
 
+def _seen(statuses, states, move):
+    """What this observer had received, for a scenario that did not go as planned."""
+    tail = [(s.motion_id, s.state, round(s.progress, 3)) for s in statuses[-5:]]
+    answer = repr(move.result().message) if move.done() else "none yet"
+    newest = f"{stamp_ns(states[-1]) * 1e-9:.3f} s" if states else "none"
+    return (f"{len(statuses)} motion_status received, the last (motion id, state, progress): {tail}; "
+            f"{len(states)} joint_states, the newest at {newest}; the move's answer: {answer}")
+
+
 def lose_controller(how="kill", mode="fast", hold_s=10.0, transmission="rigid"):
     """Run the scenario once; returns its :class:`StopFigures`.
 
@@ -136,12 +145,19 @@ def lose_controller(how="kill", mode="fast", hold_s=10.0, transmission="rigid"):
         diagnostics = client.collect(DiagnosticArray, "/diagnostics")
         home = MODEL.to_user(MODEL.home)
         goal = np.clip(home + FAR_OFFSET_DEG, np.degrees(MODEL.limits.lower) + 1, np.degrees(MODEL.limits.upper) - 1)
-        # Make sure the driver sees planner and controller before the timed move.
+        # Make sure the driver sees planner and controller, and this client their status, before the timed move.
+        for topic in ("joint_states", "joint_command", "motion_status"):
+            client.wait_matched(f"{NAMESPACE}/{topic}")
         assert move_arm_q(client, home, velocity=1.0).success
         move = client.service(MoveArmQ, f"{NAMESPACE}/move_arm_q").call_async(
             MoveArmQ.Request(q=goal.tolist(), velocity=1.0, wait=True))
-        wait_until(lambda: any(s.state == MotionStatus.EXECUTING and 0.3 < s.progress < 0.6 for s in statuses), 120,
-                   what="the move cruising")
+        try:
+            wait_until(lambda: move.done() or any(s.state == MotionStatus.EXECUTING and 0.3 < s.progress < 0.6
+                                                  for s in statuses), 120, what="the move cruising")
+        except TimeoutError as error:
+            raise TimeoutError(f"{error}; {_seen(statuses, states, move)}\n{suite.output()[-4000:]}") from None
+        if move.done():
+            raise RuntimeError(f"the move answered before it was seen cruising; {_seen(statuses, states, move)}")
         controller = suite.nodes["controller"]
         os.kill(controller.pid, signal.SIGKILL if how == "kill" else signal.SIGSTOP)
         time.sleep(0.5)

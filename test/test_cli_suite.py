@@ -124,6 +124,7 @@ def test_unreachable_pose_exits_1_with_the_reason(suite):
 def test_ctrl_c_during_move_q_stops_the_arm(suite, client):
     statuses = client.collect(MotionStatus, "/dexter/motion_status")
     states = client.collect(JointState, "/dexter/joint_states")
+    client.wait_matched("/dexter/motion_status")
     goal = [HOME_DEG[0] + 80.0, *HOME_DEG[1:]]
     process = subprocess.Popen([DEXTER, "move-q", *[f"{v:g}" for v in goal], "--velocity", "0.3"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)

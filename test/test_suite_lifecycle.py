@@ -86,6 +86,7 @@ def test_a_killed_controller_makes_the_arm_hold_and_a_restarted_one_resumes(ros,
         suite.wait_ready(client)
         statuses = client.collect(MotionStatus, "/dexter/motion_status")
         diagnostics = client.collect(DiagnosticArray, "/diagnostics")
+        client.wait_matched("/dexter/motion_status")
         goal_j0 = HOME_DEG[0] + 50.0
         assert move_arm_q(client, HOME_DEG + [50.0, 0, 0, 0, 0, 0, 0, 0], velocity=0.5, wait=False).success
         wait_until(lambda: any(s.state == MotionStatus.EXECUTING and s.progress > 0.1 for s in statuses), 60,
