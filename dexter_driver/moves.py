@@ -170,7 +170,7 @@ class MoveRunner:
         request = current[1]
         if request is not None and stamp_ns < stamp_to_ns(request.stamp):
             return DropReason.STALE_STAMP, "older than the motion's request"
-        if stamp_ns > self.epoch_ns + self.core.measurement().stamp_ns:
+        if stamp_ns > self._newest_stamp_ns():
             return DropReason.FUTURE_STAMP, "newer than the newest measurement"
         return None
 
@@ -209,11 +209,15 @@ class MoveRunner:
             self.request_pub.publish(self._stop_request(stopped))
         return stopped
 
+    def _newest_stamp_ns(self):
+        """ROS time (ns) of the newest measurement."""
+        return self.epoch_ns + self.core.measurement().stamp_ns
+
     def _stop_request(self, motion_id):
         """The TYPE_STOP request of ``motion_id``, stamped with the newest measurement (the controller's
         STOPPED status carries that stamp: when the stop was asked, in sim time)."""
         request = MotionRequest(type=MotionRequest.TYPE_STOP, motion_id=motion_id)
-        ns_to_stamp(self.epoch_ns + self.core.measurement().stamp_ns, request.stamp)
+        ns_to_stamp(self._newest_stamp_ns(), request.stamp)
         return request
 
     def check_deadlines(self):

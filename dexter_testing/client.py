@@ -32,7 +32,6 @@ class RosClient:
         self._stop = threading.Event()
         self._clients = {}
         self._publishers = {}
-        self._subscriptions = []
         self._service_qos = service_qos
         self._thread = threading.Thread(target=self._spin, name=f"{name}-executor", daemon=True)
         self._thread.start()
@@ -94,31 +93,25 @@ class RosClient:
                 last = error
         raise last
 
-    def collect(self, msg_type, topic, depth=1000, reliable=True, transform=None):
+    def collect(self, msg_type, topic, depth=1000, reliable=True, transform=None, matched=False, timeout=30.0):
         """Subscribe and keep every message received (or ``transform(msg)`` of it) in the list returned.
 
-        ``list.append`` is atomic, so the caller may read the list while the executor fills it.
+        ``list.append`` is atomic, so the caller may read the list while the executor fills it. With
+        ``matched``, return only once a publisher is matched with the subscription (up to ``timeout`` wall
+        seconds): a publisher in the graph is not yet a matched one, and what it publishes before the match
+        never reaches a volatile reader (seen on a loaded machine: a whole second of ``motion_status`` missed).
         """
         from rclpy.qos import QoSProfile, ReliabilityPolicy
 
         received = []
         callback = received.append if transform is None else (lambda msg: received.append(transform(msg)))
         policy = ReliabilityPolicy.RELIABLE if reliable else ReliabilityPolicy.BEST_EFFORT
-        self._subscriptions.append(
-            self.node.create_subscription(msg_type, topic, callback, QoSProfile(depth=depth, reliability=policy)))
+        subscription = self.node.create_subscription(msg_type, topic, callback,
+                                                     QoSProfile(depth=depth, reliability=policy))
+        if matched:
+            wait_until(lambda: subscription.get_publisher_count() > 0, timeout,
+                       what=f"a publisher matched on {topic}")
         return received
-
-    def wait_matched(self, topic, timeout=30.0):
-        """Until every subscription of :meth:`collect` on ``topic`` is matched with a publisher.
-
-        A publisher in the graph is not yet a matched one: a message published before the match is never
-        delivered to a volatile reader (seen on a loaded machine: a whole second of ``motion_status`` missed).
-        """
-        mine = [s for s in self._subscriptions if s.topic_name == topic]
-        if not mine:
-            raise ValueError(f"no subscription of this client on {topic}")
-        wait_until(lambda: all(s.get_publisher_count() > 0 for s in mine), timeout,
-                   what=f"a publisher matched on {topic}")
 
     def publisher(self, msg_type, topic):
         """The (cached) reliable publisher (depth 10) on ``topic``."""

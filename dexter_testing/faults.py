@@ -139,15 +139,14 @@ def lose_controller(how="kill", mode="fast", hold_s=10.0, transmission="rigid"):
     client = RosClient(f"faults_{how}_{mode}")
     try:
         suite.wait_ready(client)
-        states = client.collect(JointState, f"{NAMESPACE}/joint_states", depth=100000)
-        commands = client.collect(JointCommand, f"{NAMESPACE}/joint_command", depth=100000)
-        statuses = client.collect(MotionStatus, f"{NAMESPACE}/motion_status")
+        states = client.collect(JointState, f"{NAMESPACE}/joint_states", depth=100000, matched=True)
+        commands = client.collect(JointCommand, f"{NAMESPACE}/joint_command", depth=100000, matched=True)
+        # Matched before the timed move: it is watched from its start.
+        statuses = client.collect(MotionStatus, f"{NAMESPACE}/motion_status", matched=True)
         diagnostics = client.collect(DiagnosticArray, "/diagnostics")
         home = MODEL.to_user(MODEL.home)
         goal = np.clip(home + FAR_OFFSET_DEG, np.degrees(MODEL.limits.lower) + 1, np.degrees(MODEL.limits.upper) - 1)
-        # Make sure the driver sees planner and controller, and this client their status, before the timed move.
-        for topic in ("joint_states", "joint_command", "motion_status"):
-            client.wait_matched(f"{NAMESPACE}/{topic}")
+        # Make sure the driver sees planner and controller before the timed move.
         assert move_arm_q(client, home, velocity=1.0).success
         move = client.service(MoveArmQ, f"{NAMESPACE}/move_arm_q").call_async(
             MoveArmQ.Request(q=goal.tolist(), velocity=1.0, wait=True))

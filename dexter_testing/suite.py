@@ -119,6 +119,26 @@ def ended(statuses, state, timeout=30.0):
     return [s for s in statuses if s.state == state][-1]
 
 
+def held(states, after_s=0.0, joints=slice(None), tolerance_deg=0.01, rest_s=0.5, hold_s=1.0, timeout=60.0):
+    """Wait for the arm at rest, then ``hold_s`` s more of sim time; the positions (rad) from ``rest_s``
+    before the rest to the newest state received.
+
+    At rest: the ``joints`` moved less than ``tolerance_deg`` over the newest ``rest_s`` of sim time of
+    ``states`` (a list of ``JointState`` being filled), the newest later than ``after_s``. Judged on the
+    states received, not on when a status came: on a loaded machine a client's joint_states lag.
+    """
+    def spread_deg(seconds):
+        last = stamp_s(states[-1])
+        recent = np.array([m.position for m in list(states) if stamp_s(m) > last - seconds])
+        return float(np.degrees(np.ptp(recent[:, joints], axis=0)).max())
+
+    wait_until(lambda: states and stamp_s(states[-1]) > after_s and spread_deg(rest_s) < tolerance_deg, timeout,
+               what="the arm at rest")
+    rest_at = stamp_s(states[-1])
+    wait_until(lambda: stamp_s(states[-1]) > rest_at + hold_s, timeout, what=f"{hold_s} s of sim time at rest")
+    return np.array([m.position for m in list(states) if stamp_s(m) > rest_at - rest_s])
+
+
 def read_q(client, ns=NAMESPACE):
     """The measured joint angles from ``read_arm_q``, deg (numpy array)."""
     from dexter_interfaces.srv import ReadArmQ

@@ -12,8 +12,8 @@ from sensor_msgs.msg import JointState
 from cli_harness import DEXTER, UpProcess, alive, dexter, dexter_json, dexter_on_terminal, png_pixels
 from dexter_interfaces.msg import MotionStatus
 from dexter_model import RobotModel
-from dexter_testing.client import stamp_s, wait_until
-from dexter_testing.suite import read_q
+from dexter_testing.client import wait_until
+from dexter_testing.suite import ended, held, read_q
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
@@ -122,9 +122,8 @@ def test_unreachable_pose_exits_1_with_the_reason(suite):
 
 
 def test_ctrl_c_during_move_q_stops_the_arm(suite, client):
-    statuses = client.collect(MotionStatus, "/dexter/motion_status")
+    statuses = client.collect(MotionStatus, "/dexter/motion_status", matched=True)
     states = client.collect(JointState, "/dexter/joint_states")
-    client.wait_matched("/dexter/motion_status")
     goal = [HOME_DEG[0] + 80.0, *HOME_DEG[1:]]
     process = subprocess.Popen([DEXTER, "move-q", *[f"{v:g}" for v in goal], "--velocity", "0.3"],
                                stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
@@ -135,21 +134,11 @@ def test_ctrl_c_during_move_q_stops_the_arm(suite, client):
         out, err = process.communicate(timeout=60)
         assert process.returncode == 130, out + err
         assert "stopping the arm" in err and "controlled stop" in err
-        wait_until(lambda: any(s.state == MotionStatus.STOPPED for s in statuses), 30, what="STOPPED status")
-
-        def j0_over(seconds):
-            """J0 (deg) over the newest ``seconds`` of sim time received."""
-            newest = stamp_s(states[-1])
-            return np.degrees([m.position[0] for m in list(states) if stamp_s(m) > newest - seconds])
-
-        # At rest, then held for another second of sim time. (Judged on the states received, not on when the
-        # status came: on a loaded machine this client's joint_states can lag its motion_status.)
-        wait_until(lambda: np.ptp(j0_over(0.5)) < 0.01, 60, what="the arm at rest after the stop")
-        rest_at = stamp_s(states[-1])
-        wait_until(lambda: stamp_s(states[-1]) > rest_at + 1.0, 60, what="1 s of sim time at rest")
-        held = np.degrees([m.position[0] for m in list(states) if stamp_s(m) > rest_at - 0.5])
-        assert np.ptp(held) < 0.01, "the arm did not hold after the stop"
-        assert held[-1] < goal[0] - 5.0, "the arm was not stopped short of the goal"
+        ended(statuses, MotionStatus.STOPPED)
+        # At rest, then held for another second of sim time.
+        j0 = np.degrees(held(states, joints=[0])[:, 0])
+        assert np.ptp(j0) < 0.01, "the arm did not hold after the stop"
+        assert j0[-1] < goal[0] - 5.0, "the arm was not stopped short of the goal"
     finally:
         go_home()
 

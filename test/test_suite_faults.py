@@ -42,8 +42,7 @@ def test_a_driver_killed_mid_move_and_restarted_gets_no_stale_command_and_moves_
     suite = Suite(driver_params={"fast_idle_rtf": 2.0})
     try:
         suite.wait_ready(client)
-        statuses = client.collect(MotionStatus, "/dexter/motion_status")
-        client.wait_matched("/dexter/motion_status")
+        statuses = client.collect(MotionStatus, "/dexter/motion_status", matched=True)
         assert move_arm_q(client, home + [60.0, 0, 0, 0, 0, 0, 0, 0], velocity=0.5, wait=False).success
         wait_until(lambda: any(s.state == MotionStatus.EXECUTING and s.progress > 0.2 for s in statuses), 60,
                    what="the move executing")

@@ -11,7 +11,7 @@ from dexter_interfaces.srv import ReadArmQ
 from dexter_model import RobotModel
 from dexter_testing.client import diagnostic_values, stamp_s, wait_until
 from dexter_testing.processes import NodeProcess
-from dexter_testing.suite import Suite, move_arm_q
+from dexter_testing.suite import Suite, held, move_arm_q
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
@@ -84,9 +84,8 @@ def test_a_killed_controller_makes_the_arm_hold_and_a_restarted_one_resumes(ros,
     suite = Suite(driver_params={"fast_idle_rtf": 2.0})
     try:
         suite.wait_ready(client)
-        statuses = client.collect(MotionStatus, "/dexter/motion_status")
+        statuses = client.collect(MotionStatus, "/dexter/motion_status", matched=True)
         diagnostics = client.collect(DiagnosticArray, "/diagnostics")
-        client.wait_matched("/dexter/motion_status")
         goal_j0 = HOME_DEG[0] + 50.0
         assert move_arm_q(client, HOME_DEG + [50.0, 0, 0, 0, 0, 0, 0, 0], velocity=0.5, wait=False).success
         wait_until(lambda: any(s.state == MotionStatus.EXECUTING and s.progress > 0.1 for s in statuses), 60,
@@ -97,19 +96,8 @@ def test_a_killed_controller_makes_the_arm_hold_and_a_restarted_one_resumes(ros,
         # watchdog holds once command_timeout (20 ms) of sim time has passed the last reference.
         wait_until(lambda: states, 30, what="states")
         killed = stamp_s(states[-1])
-
-        def newest(seconds):
-            """Joint positions over the newest ``seconds`` of sim time received."""
-            last = stamp_s(states[-1])
-            return np.array([m.position for m in list(states) if stamp_s(m) > last - seconds])
-
-        # The arm brakes to a stop along its path, then holds. Judged on the states received: on a loaded
-        # machine this client's newest state at the kill can lag the simulation.
-        wait_until(lambda: stamp_s(states[-1]) > killed + 1.0 and np.degrees(np.ptp(newest(0.5), axis=0)).max() < 0.01,
-                   60, what="the arm at rest after the kill")
-        rest_at = stamp_s(states[-1])
-        wait_until(lambda: stamp_s(states[-1]) > rest_at + 1.0, 60, what="1 s of sim time at rest")
-        late = np.array([m.position for m in list(states) if stamp_s(m) > rest_at - 0.5])
+        # The arm brakes to a stop along its path, then holds.
+        late = held(states, after_s=killed + 1.0)
         assert len(late) > 100, f"{len(late)} states in the last 1.5 s"
         assert np.degrees(np.ptp(late, axis=0)).max() < 0.01, np.degrees(np.ptp(late, axis=0))
         # The hold is the watchdog's (not the end of the motion): it tripped, and J0 stopped short of its goal.

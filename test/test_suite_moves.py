@@ -106,8 +106,7 @@ def test_move_arm_c7_keeps_j0_still_when_j0_is_current(ready):
 
 
 def test_wait_false_returns_at_once_and_status_reports_progress(ready):
-    statuses = ready.collect(MotionStatus, "/dexter/motion_status")
-    ready.wait_matched("/dexter/motion_status")
+    statuses = ready.collect(MotionStatus, "/dexter/motion_status", matched=True)
     target = HOME_DEG + [15.0, 0, 0, 0, 0, 0, 0, 0]
     response = move_arm_q(ready, target, wait=False)
     statuses_at_answer = list(statuses)
@@ -133,9 +132,8 @@ def test_a_second_move_while_one_runs_is_refused_busy(ready):
 
 
 def test_stop_mid_move_holds(ready):
-    statuses = ready.collect(MotionStatus, "/dexter/motion_status")
+    statuses = ready.collect(MotionStatus, "/dexter/motion_status", matched=True)
     states = ready.collect(JointState, "/dexter/joint_states")
-    ready.wait_matched("/dexter/motion_status")
     assert move_arm_q(ready, HOME_DEG + [60.0, 0, 0, 0, 0, 0, 0, 0], velocity=0.5, wait=False).success
     wait_until(lambda: any(s.state == MotionStatus.EXECUTING and s.progress > 0.2 for s in statuses), 60,
                what="progress")
