@@ -1,5 +1,6 @@
 """Every ``dexter`` sub-command that talks to the arm, as a process, against one fast-mode suite from ``dexter up``."""
 
+import json
 import re
 import signal
 import subprocess
@@ -151,14 +152,18 @@ def test_stop_answers_and_exits_0(suite):
 def test_watch_streams_json_lines_and_prints_a_table(suite):
     result = dexter("watch", "--json", "--count", "3", "--rate", "10")
     assert result.returncode == 0, result.stderr
-    import json
-
     samples = [json.loads(line) for line in result.stdout.strip().splitlines()]
     assert len(samples) == 3 and all(s["ok"] for s in samples)
     np.testing.assert_allclose(samples[-1]["q"], HOME_DEG, atol=0.01)
     assert len(samples[-1]["p"]) == 6 and samples[-1]["elbow"] == pytest.approx(90.0, abs=0.05)
     table = dexter("watch", "--count", "1").stdout
-    assert "J7" in table and "elbow 90.0" in table and "\x1b[" not in table
+    assert "\x1b[" not in table, "a pipe got terminal escapes"
+    header = next(line for line in table.splitlines() if line.strip().startswith("joint"))
+    assert header.split()[1:] == [f"J{i}" for i in range(8)]
+    degrees = next(line for line in table.splitlines() if line.strip().startswith("deg "))
+    np.testing.assert_allclose([float(v) for v in degrees.split()[1:]], HOME_DEG, atol=0.01)
+    elbow = re.search(r"elbow (-?\d+\.\d{3}) deg", table)
+    assert elbow and float(elbow.group(1)) == pytest.approx(90.0, abs=0.05), table
 
 
 def _not_blank(rgb):

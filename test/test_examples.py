@@ -1,5 +1,6 @@
 """Each script of examples/ against a fast-mode suite: exit codes, output in Dexter units, refusals."""
 
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -48,7 +49,12 @@ def test_read_examples(ready):
     assert result.stdout.splitlines()[0].startswith("J0") and result.stdout.strip().endswith("deg")
     result = example("read_arm_c.py")
     assert result.returncode == 0, result.stderr
-    assert "x 529.0" in result.stdout and "mm" in result.stdout and "elbow     90.000 deg" in result.stdout
+    numbers = re.fullmatch(r"position  x (\S+)  y (\S+)  z (\S+) mm\n"
+                           r"ZYZ Euler phi (\S+)  theta (\S+)  psi (\S+) deg\n"
+                           r"elbow     (\S+) deg\n", result.stdout)
+    assert numbers, result.stdout
+    np.testing.assert_allclose([float(v) for v in numbers.groups()[:6]], MODEL.pose(MODEL.home), atol=0.05)
+    assert float(numbers.group(7)) == pytest.approx(90.0, abs=0.05)
 
 
 def test_move_arm_q_example_moves_and_reports_refusals(ready):
