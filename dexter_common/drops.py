@@ -17,6 +17,7 @@ from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 class DropReason(str, Enum):
     """Why a received message was not acted on."""
 
+    #: Of a motion that is neither running nor the one that ended last (foreign, or long gone).
     NOT_THE_RUNNING_MOTION = "not_the_running_motion"
     DIRECT_COMMANDS_OFF = "direct_commands_off"
     STALE_STAMP = "stale_stamp"
@@ -26,6 +27,8 @@ class DropReason(str, Enum):
     UNKNOWN_STATE = "unknown_state"
     UNREQUESTED_MOTION = "unrequested_motion"
     START_MISMATCH = "start_mismatch"
+    #: Of the motion that ended last: the genuine sender's messages in flight when the driver ended it (a
+    #: stop, a watchdog trip) land here, so that ``not_the_running_motion`` counts only the other ones.
     OLD_MOTION = "old_motion"
 
 

@@ -84,7 +84,9 @@ class CommandGate:
                       and msg.motion_id != 0 and msg.motion_id == closed and accepted
                       and msg.motion_id not in (self.last_final_hold, self.core.tripped_motion))
         if not self.book.follows(msg.motion_id) and not final_hold:
-            self._drop(DropReason.NOT_THE_RUNNING_MOTION, f"motion {msg.motion_id}, running {active}")
+            old = msg.motion_id != 0 and msg.motion_id == closed
+            self._drop(DropReason.OLD_MOTION if old else DropReason.NOT_THE_RUNNING_MOTION,
+                       f"motion {msg.motion_id}, running {active}")
             return False
         if msg.motion_id == 0 and not self.allow_direct_commands:
             self._drop(DropReason.DIRECT_COMMANDS_OFF, "set allow_direct_commands:=true for servo tuning")
@@ -113,7 +115,7 @@ class CommandGate:
         if reason:
             # The core refuses a motion the driver ended after the book was asked (a stop racing this command).
             ended = msg.motion_id != 0 and msg.motion_id in (self.core.closed_motion, self.core.tripped_motion)
-            self._drop(DropReason.NOT_THE_RUNNING_MOTION if ended else DropReason.MALFORMED, reason)
+            self._drop(DropReason.OLD_MOTION if ended else DropReason.MALFORMED, reason)
             return False
         self.last_stamp_ns = stamp_ns
         if msg.motion_id != 0:

@@ -156,7 +156,8 @@ class MoveRunner:
         """Reason to drop a ``motion_status`` message (a :class:`DropReason`, detail), or None.
 
         A genuine status belongs to the running motion and is stamped between its request and the
-        newest measurement (planner and controller stamp with the request or with a joint state).
+        newest measurement (planner and controller stamp with the request or with a joint state). One of
+        the motion that ended last is dropped as ``OLD_MOTION``, one of any other as ``NOT_THE_RUNNING_MOTION``.
         """
         try:
             MotionState(msg.state)
@@ -165,7 +166,9 @@ class MoveRunner:
             return DropReason.UNKNOWN_STATE, f"state {msg.state}, error code {msg.error_code}"
         current = self.book.current()
         if current is None or current[0] != msg.motion_id:
-            return DropReason.NOT_THE_RUNNING_MOTION, f"motion {msg.motion_id}"
+            # The controller's own status of a motion the driver has just ended (a stop) comes after the end.
+            old = msg.motion_id != 0 and msg.motion_id == self.book.last_closed_id()
+            return (DropReason.OLD_MOTION if old else DropReason.NOT_THE_RUNNING_MOTION), f"motion {msg.motion_id}"
         stamp_ns = stamp_to_ns(msg.stamp)
         request = current[1]
         if request is not None and stamp_ns < stamp_to_ns(request.stamp):

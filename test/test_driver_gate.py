@@ -90,7 +90,7 @@ def test_the_final_hold_of_the_motion_just_ended_is_applied_once(gate):
     assert g.apply(hold) and g.final_hold == motion
     g.latest_state_ns = 12_000_000
     assert not g.apply(command(motion, 12_000_000, q, mode=JointCommand.MODE_HOLD))
-    assert drops.count(reason=DropReason.NOT_THE_RUNNING_MOTION) == 1
+    assert drops.count(reason=DropReason.OLD_MOTION) == 1
 
 
 def test_a_command_checked_just_before_a_stop_cannot_take_the_arm_over_again(gate):
@@ -110,11 +110,24 @@ def test_a_command_checked_just_before_a_stop_cannot_take_the_arm_over_again(gat
     assert g.apply(command(next_motion, 8_000_000, q)), "a new motion's commands are applied"
 
 
-def test_a_command_the_core_refuses_for_its_ended_motion_counts_as_not_the_running_ones(gate):
+def test_a_command_the_core_refuses_for_its_ended_motion_counts_as_the_old_motions(gate):
     g, core, book, motion, drops = gate
     core.stop(ends=motion)  # the stop is through the core; the book has not closed the motion yet
     assert not g.apply(command(motion, 4_000_000, core.measurement().position))
-    assert drops.count(reason=DropReason.NOT_THE_RUNNING_MOTION) == 1 and g.last_stamp_ns == -1
+    assert drops.count(reason=DropReason.OLD_MOTION) == 1 and g.last_stamp_ns == -1
+    assert drops.count(reason=DropReason.NOT_THE_RUNNING_MOTION) == 0
+
+
+def test_after_a_stop_the_stopped_motions_commands_are_old_and_any_others_not_the_running_ones(gate):
+    # The controller's command in flight when the stop service ends the motion is its own, not foreign.
+    g, core, book, motion, drops = gate
+    q = core.measurement().position
+    assert g.apply(command(motion, 4_000_000, q))
+    book.stop("test")
+    assert not g.apply(command(motion, 8_000_000, q))
+    assert drops.count(reason=DropReason.OLD_MOTION) == 1
+    assert not g.apply(command(motion + 3, 8_000_000, q)) and not g.apply(command(motion + 7, 8_000_000, q))
+    assert drops.count(reason=DropReason.NOT_THE_RUNNING_MOTION) == 2 and g.last_stamp_ns == 4_000_000
 
 
 def test_the_final_hold_is_applied_after_the_next_motions_request_until_that_motion_is_accepted(gate):
@@ -145,4 +158,4 @@ def test_a_hold_of_a_motion_whose_watchdog_tripped_is_stale(gate):
     book.update(MotionStatus(motion_id=motion, state=MotionStatus.ABORTED, stamp=Time(sec=0, nanosec=4_000_000)))
     assert "after its watchdog tripped (stale)" in core.hold(q, motion_id=motion)
     assert not g.apply(command(motion, 8_000_000, q, mode=JointCommand.MODE_HOLD))
-    assert drops.count(reason=DropReason.NOT_THE_RUNNING_MOTION) == 1
+    assert drops.count(reason=DropReason.OLD_MOTION) == 1

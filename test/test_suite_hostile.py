@@ -100,8 +100,8 @@ def test_foreign_traffic_changes_nothing_and_every_drop_is_counted(ros):
     assert all(clean[k] == flooded[k] for k in common), "the foreign traffic changed the motion"
     dropped = {k: int(v) for k, v in driver.items() if k.startswith("dropped ")}
     # Each foreign command is dropped for the first check it fails (test_driver_gate has one per reason).
-    for reason in ("not_the_running_motion", "stale_stamp", "future_stamp"):
+    for reason in ("not_the_running_motion", "old_motion", "stale_stamp", "future_stamp"):
         assert dropped.get(f"dropped joint_command {reason}", 0) > 0, (reason, dropped)
-    for reason in ("not_the_running_motion", "unknown_state", "future_stamp", "stale_stamp"):
+    for reason in ("not_the_running_motion", "old_motion", "unknown_state", "future_stamp", "stale_stamp"):
         assert dropped.get(f"dropped motion_status {reason}", 0) > 0, (reason, dropped)
     assert int(controller.get("dropped motion_request start_mismatch", 0)) > 0, controller

@@ -4,6 +4,7 @@ import re
 
 import numpy as np
 import pytest
+from diagnostic_msgs.msg import DiagnosticArray
 from geometry_msgs.msg import PoseStamped
 from sensor_msgs.msg import JointState
 from std_srvs.srv import Trigger
@@ -12,7 +13,7 @@ from dexter_interfaces.msg import MotionStatus
 from dexter_interfaces.srv import MoveArmC, MoveArmC7
 from dexter_model import RobotModel
 from dexter_model.pose import pose_to_transform, rotation_error
-from dexter_testing.client import stamp_s, wait_until
+from dexter_testing.client import diagnostic_values, stamp_s, wait_until
 from dexter_testing.suite import Suite, ended, home_arm, move_arm_q, read_c, read_q
 
 MODEL = RobotModel.from_yaml("dexter")
@@ -131,9 +132,18 @@ def test_a_second_move_while_one_runs_is_refused_busy(ready):
     ready.call(Trigger, "/dexter/stop")
 
 
+def _driver_drops(diagnostics):
+    """``{"dropped <topic> <reason>": count}`` of the driver's newest diagnostics received."""
+    values = next(v for v in map(diagnostic_values, reversed(diagnostics)) if v is not None)
+    return {k: int(v) for k, v in values.items() if k.startswith("dropped ")}
+
+
 def test_stop_mid_move_holds(ready):
     statuses = ready.collect(MotionStatus, "/dexter/motion_status", matched=True)
+    diagnostics = ready.collect(DiagnosticArray, "/diagnostics", matched=True)
     states = ready.collect(JointState, "/dexter/joint_states")
+    wait_until(lambda: any(diagnostic_values(d) for d in diagnostics), 30, what="the driver's diagnostics")
+    before = _driver_drops(diagnostics)
     assert move_arm_q(ready, HOME_DEG + [60.0, 0, 0, 0, 0, 0, 0, 0], velocity=0.5, wait=False).success
     wait_until(lambda: any(s.state == MotionStatus.EXECUTING and s.progress > 0.2 for s in statuses), 60,
                what="progress")
@@ -146,6 +156,14 @@ def test_stop_mid_move_holds(ready):
     late = np.array([m.position[0] for m in states if stamp_s(m) > stopped_at + 1.0])
     assert np.degrees(np.ptp(late)) < 0.01  # at rest and holding
     assert np.degrees(late[-1]) < HOME_DEG[0] + 60.0 - 1.0  # stopped short of the goal
+    # The driver closes the motion when it stops the arm; the controller's last command and its STOPPED
+    # status come after that. They are counted as the ended motion's, not as traffic of another motion.
+    n = len(diagnostics)
+    wait_until(lambda: any(diagnostic_values(d) for d in diagnostics[n:]), 30, what="the driver's diagnostics")
+    after = _driver_drops(diagnostics)
+    drops = {k: n - before.get(k, 0) for k, n in after.items() if n != before.get(k, 0)}
+    assert drops.get("dropped motion_status old_motion", 0) >= 1, drops
+    assert not [k for k in drops if k.endswith("not_the_running_motion")], drops
 
 
 def test_unreachable_and_out_of_limit_targets_are_refused_without_motion(ready):
