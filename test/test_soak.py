@@ -20,6 +20,9 @@ HOME_DEG = MODEL.to_user(MODEL.home)
 MOVES = 100
 #: Offsets of the targets, deg: smaller than the benchmark's 30 so that 100 moves fit in a few minutes here.
 SPAN_DEG = 10.0
+#: Range of the random velocity ratios: the benchmark's is 0.3-1; the moves' sim time is most of this test's
+#: time, and 0.6-1 keeps the suite near 10 minutes (about 40 s less than 0.3-1 here, same outcomes).
+VELOCITY = (0.6, 1.0)
 MB = 1024.0 * 1024.0
 
 
@@ -43,7 +46,7 @@ def test_random_moves_all_end_as_planned(suite, ros, joint_state_monitor):
         loop = MoveLoop(client, MODEL)
         checked_before = joint_state_monitor.messages_on("/dexter/joint_states")
         rss_before = suite.rss()
-        results = run_moves(loop, RandomMoves(MODEL, seed=7, span_deg=SPAN_DEG), MOVES)
+        results = run_moves(loop, RandomMoves(MODEL, seed=7, span_deg=SPAN_DEG, velocity=VELOCITY), MOVES)
         rss_after = suite.rss()
     finally:
         client.close()
