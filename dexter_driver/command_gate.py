@@ -84,9 +84,7 @@ class CommandGate:
                       and msg.motion_id != 0 and msg.motion_id == closed and accepted
                       and msg.motion_id not in (self.last_final_hold, self.core.tripped_motion))
         if not self.book.follows(msg.motion_id) and not final_hold:
-            old = msg.motion_id != 0 and msg.motion_id == closed
-            self._drop(DropReason.OLD_MOTION if old else DropReason.NOT_THE_RUNNING_MOTION,
-                       f"motion {msg.motion_id}, running {active}")
+            self._drop(self.book.not_followed_reason(msg.motion_id), f"motion {msg.motion_id}, running {active}")
             return False
         if msg.motion_id == 0 and not self.allow_direct_commands:
             self._drop(DropReason.DIRECT_COMMANDS_OFF, "set allow_direct_commands:=true for servo tuning")

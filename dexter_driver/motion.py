@@ -19,6 +19,7 @@ from dataclasses import dataclass, field
 
 from rclpy.task import Future
 
+from dexter_common.drops import DropReason
 from dexter_model.motion_state import ErrorCode, MotionState
 
 PENDING = MotionState.PENDING
@@ -95,6 +96,14 @@ class MotionBook:
         ``accepted``: it had been accepted (a controller commanded it) before it ended."""
         with self._cv:
             return self._last_closed
+
+    def not_followed_reason(self, motion_id):
+        """Why a message of ``motion_id``, a motion that does not drive the arm, is dropped: ``OLD_MOTION`` for
+        the motion that ended last (its sender's messages in flight at its end), ``NOT_THE_RUNNING_MOTION``
+        for any other."""
+        with self._cv:
+            old = motion_id != 0 and motion_id == self._last_closed[0]
+        return DropReason.OLD_MOTION if old else DropReason.NOT_THE_RUNNING_MOTION
 
     def current(self):
         """``(motion_id, request)`` of the pending or active motion, or None (request None until sent)."""

@@ -167,8 +167,7 @@ class MoveRunner:
         current = self.book.current()
         if current is None or current[0] != msg.motion_id:
             # The controller's own status of a motion the driver has just ended (a stop) comes after the end.
-            old = msg.motion_id != 0 and msg.motion_id == self.book.last_closed_id()
-            return (DropReason.OLD_MOTION if old else DropReason.NOT_THE_RUNNING_MOTION), f"motion {msg.motion_id}"
+            return self.book.not_followed_reason(msg.motion_id), f"motion {msg.motion_id}"
         stamp_ns = stamp_to_ns(msg.stamp)
         request = current[1]
         if request is not None and stamp_ns < stamp_to_ns(request.stamp):

@@ -161,3 +161,19 @@ def diagnostic_values(array, name_prefix="/dexter/dexter_driver:"):
         if status.name.startswith(name_prefix):
             return {kv.key: kv.value for kv in status.values}
     return None
+
+
+def newest_diagnostic_values(arrays, name_prefix="/dexter/dexter_driver:", start=0):
+    """:func:`diagnostic_values` of the newest of ``arrays[start:]`` (DiagnosticArrays as received, a list
+    being filled) that has a status named ``name_prefix...``, or None."""
+    for array in reversed(list(arrays)[start:]):
+        values = diagnostic_values(array, name_prefix)
+        if values is not None:
+            return values
+    return None
+
+
+def drop_counts(values, topic=""):
+    """``{"dropped <topic> <reason>": count}`` among diagnostic ``values`` (only ``topic``'s, when given)."""
+    prefix = f"dropped {topic}" if topic else "dropped "
+    return {k: int(v) for k, v in values.items() if k.startswith(prefix)}

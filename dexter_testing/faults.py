@@ -17,7 +17,7 @@ import numpy as np
 from dexter_model import RobotModel
 from dexter_model.kernel import FusedKernel
 
-from .client import RosClient, diagnostic_values, stamp_ns, wait_until
+from .client import RosClient, drop_counts, newest_diagnostic_values, stamp_ns, wait_until
 from .suite import NAMESPACE, Suite, move_arm_q
 
 MODEL = RobotModel.from_yaml("dexter")
@@ -163,7 +163,7 @@ def lose_controller(how="kill", mode="fast", hold_s=10.0, transmission="rigid"):
         wait_until(move.done, 120, what="the move's answer")
         answer = move.result()
         time.sleep(1.5)  # one more diagnostics period of the driver: its newest applied command
-        values = next((v for v in map(diagnostic_values, reversed(diagnostics)) if v is not None), {})
+        values = newest_diagnostic_values(diagnostics) or {}
         kill_ns = int(values["newest_command_stamp_ns"])
         last = max((c for c in commands if c.mode == JointCommand.MODE_TRACK and stamp_ns(c) <= kill_ns),
                    key=stamp_ns)
@@ -192,8 +192,8 @@ def lose_controller(how="kill", mode="fast", hold_s=10.0, transmission="rigid"):
         stale = len(commands) - sent_before if how == "freeze" else 0
 
         def latest():
-            values = next((v for v in map(diagnostic_values, reversed(diagnostics)) if v is not None), {}) or {}
-            return values, sum(int(v) for k, v in values.items() if k.startswith("dropped joint_command"))
+            values = newest_diagnostic_values(diagnostics) or {}
+            return values, sum(drop_counts(values, "joint_command").values())
 
         # The driver reports once a second of wall time: one more period, then up to 10 s more for a report
         # that has seen the stale commands (on a loaded machine they can reach the driver after this observer).

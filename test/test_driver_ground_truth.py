@@ -62,12 +62,12 @@ def test_ee_pose_true_pose_and_tf_are_published_only_while_someone_listens(truth
     from diagnostic_msgs.msg import DiagnosticArray
     from tf2_msgs.msg import TFMessage
 
-    from dexter_testing.client import diagnostic_values
+    from dexter_testing.client import newest_diagnostic_values
 
     diagnostics = client.collect(DiagnosticArray, "/diagnostics")
 
     def streams():
-        values = next((v for v in map(diagnostic_values, reversed(diagnostics)) if v is not None), None)
+        values = newest_diagnostic_values(diagnostics)
         return None if values is None else values["optional_streams"]
 
     optional = ("/dexter/ee_pose", "/dexter/ground_truth/ee_pose", "/tf")

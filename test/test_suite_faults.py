@@ -33,7 +33,7 @@ def test_a_driver_killed_mid_move_and_restarted_gets_no_stale_command_and_moves_
 
     from dexter_interfaces.msg import MotionStatus
     from dexter_model import RobotModel
-    from dexter_testing.client import diagnostic_values, wait_until
+    from dexter_testing.client import newest_diagnostic_values, wait_until
     from dexter_testing.processes import NodeProcess
     from dexter_testing.suite import Suite, move_arm_q
 
@@ -52,7 +52,7 @@ def test_a_driver_killed_mid_move_and_restarted_gets_no_stale_command_and_moves_
         suite.wait_ready(client)
 
         def driver_values():
-            return next((v for v in map(diagnostic_values, reversed(diagnostics)) if v is not None), None)
+            return newest_diagnostic_values(diagnostics)
 
         wait_until(lambda: driver_values() is not None, 30, what="the new driver's diagnostics")
         # The controller abandoned the old driver's motion: nothing of it reached the new driver (which

@@ -19,7 +19,7 @@ from sensor_msgs.msg import JointState
 
 from dexter_interfaces.srv import ReadArmQ
 from dexter_model import RobotModel
-from dexter_testing.client import RosClient, diagnostic_values, wait_until
+from dexter_testing.client import RosClient, drop_counts, newest_diagnostic_values, wait_until
 from dexter_testing.processes import ChildProcess
 from dexter_testing.suite import Suite, move_arm_q
 
@@ -48,8 +48,7 @@ def run_move(hostile):
         # request can then be told apart), the same in both runs.
         assert move_arm_q(client, MODEL.to_user(MODEL.home + np.radians([3.0, 0, 0, 0, 0, 0, 0, 0]))).success
         def latest(prefix):
-            return next((v for v in map(lambda d: diagnostic_values(d, prefix), reversed(diagnostics))
-                         if v is not None), None)
+            return newest_diagnostic_values(diagnostics, prefix)
 
         if hostile:
             # The flood starts once the measured motion (the second) executes: a running motion is what
@@ -90,7 +89,7 @@ def test_foreign_traffic_changes_nothing_and_every_drop_is_counted(ros):
     why = {"first differing state (s, ns)": differ[:1], "differing states": len(differ), "common": len(common),
            "lockstep_timeouts (clean, flooded)": (clean_driver.get("lockstep_timeouts"),
                                                   driver.get("lockstep_timeouts")),
-           "drops": {k: v for k, v in driver.items() if k.startswith("dropped ")}, "driver log": driver["log"]}
+           "drops": drop_counts(driver), "driver log": driver["log"]}
     # The same final encoder reading at the same sim time ("encoder reading at t = ..."): the motion
     # ended at the same step, at the same place.
     assert clean_final == flooded_final, why
@@ -98,7 +97,7 @@ def test_foreign_traffic_changes_nothing_and_every_drop_is_counted(ros):
     # writer keeps the last 10); every state it did receive must be the same, to the bit.
     assert len(common) >= 0.5 * len(clean)
     assert all(clean[k] == flooded[k] for k in common), "the foreign traffic changed the motion"
-    dropped = {k: int(v) for k, v in driver.items() if k.startswith("dropped ")}
+    dropped = drop_counts(driver)
     # Each foreign command is dropped for the first check it fails (test_driver_gate has one per reason).
     for reason in ("not_the_running_motion", "old_motion", "stale_stamp", "future_stamp"):
         assert dropped.get(f"dropped joint_command {reason}", 0) > 0, (reason, dropped)

@@ -13,7 +13,7 @@ from dexter_interfaces.msg import MotionStatus
 from dexter_interfaces.srv import MoveArmC, MoveArmC7
 from dexter_model import RobotModel
 from dexter_model.pose import pose_to_transform, rotation_error
-from dexter_testing.client import diagnostic_values, stamp_s, wait_until
+from dexter_testing.client import drop_counts, newest_diagnostic_values, stamp_s, wait_until
 from dexter_testing.suite import Suite, ended, home_arm, move_arm_q, read_c, read_q
 
 MODEL = RobotModel.from_yaml("dexter")
@@ -132,18 +132,12 @@ def test_a_second_move_while_one_runs_is_refused_busy(ready):
     ready.call(Trigger, "/dexter/stop")
 
 
-def _driver_drops(diagnostics):
-    """``{"dropped <topic> <reason>": count}`` of the driver's newest diagnostics received."""
-    values = next(v for v in map(diagnostic_values, reversed(diagnostics)) if v is not None)
-    return {k: int(v) for k, v in values.items() if k.startswith("dropped ")}
-
-
 def test_stop_mid_move_holds(ready):
     statuses = ready.collect(MotionStatus, "/dexter/motion_status", matched=True)
     diagnostics = ready.collect(DiagnosticArray, "/diagnostics", matched=True)
     states = ready.collect(JointState, "/dexter/joint_states")
-    wait_until(lambda: any(diagnostic_values(d) for d in diagnostics), 30, what="the driver's diagnostics")
-    before = _driver_drops(diagnostics)
+    wait_until(lambda: newest_diagnostic_values(diagnostics), 30, what="the driver's diagnostics")
+    before = drop_counts(newest_diagnostic_values(diagnostics))
     assert move_arm_q(ready, HOME_DEG + [60.0, 0, 0, 0, 0, 0, 0, 0], velocity=0.5, wait=False).success
     wait_until(lambda: any(s.state == MotionStatus.EXECUTING and s.progress > 0.2 for s in statuses), 60,
                what="progress")
@@ -158,10 +152,10 @@ def test_stop_mid_move_holds(ready):
     assert np.degrees(late[-1]) < HOME_DEG[0] + 60.0 - 1.0  # stopped short of the goal
     # The driver closes the motion when it stops the arm; the controller's last command and its STOPPED
     # status come after that. They are counted as the ended motion's, not as traffic of another motion.
-    n = len(diagnostics)
-    wait_until(lambda: any(diagnostic_values(d) for d in diagnostics[n:]), 30, what="the driver's diagnostics")
-    after = _driver_drops(diagnostics)
-    drops = {k: n - before.get(k, 0) for k, n in after.items() if n != before.get(k, 0)}
+    seen = len(diagnostics)
+    wait_until(lambda: newest_diagnostic_values(diagnostics, start=seen), 30, what="newer driver diagnostics")
+    after = drop_counts(newest_diagnostic_values(diagnostics))
+    drops = {k: count - before.get(k, 0) for k, count in after.items() if count != before.get(k, 0)}
     assert drops.get("dropped motion_status old_motion", 0) >= 1, drops
     assert not [k for k in drops if k.endswith("not_the_running_motion")], drops
 
