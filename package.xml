@@ -3,7 +3,7 @@
 <package format="3">
   <name>dexter</name>
   <version>0.1.0</version>
-  <description>ROS 2 driver suite emulating the Dexter 8-DOF cable-actuated arm: driver (PyBullet, per-joint PID), planner (trajectories, IK) and controller.</description>
+  <description>ROS 2 driver suite emulating the Dexter 8-DOF cable-actuated arm: driver (PyBullet, per-joint PID), planner (trajectories, IK) and controller, the dexter command line and a pytest plugin.</description>
   <maintainer email="maintainers@dexter-robotics.org">Dexter maintainers</maintainer>
   <license>Apache-2.0</license>
 

@@ -1,1 +1,1 @@
-"""The ``dexter`` command line: offline kinematics and, later, arm commands."""
+"""The ``dexter`` command line: start the suite, read and move the arm, watch, record and plot it, offline kinematics."""

@@ -10,9 +10,8 @@ import signal
 import sys
 
 from . import fk, move, read, stop
-from .common import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_NO_SUITE, ros_options
-
-ROS_ARGS = "--ros-args"
+from .command_line import parse, run_command
+from .common import EXIT_INTERRUPTED, ros_options
 
 
 def build_parser():
@@ -44,39 +43,6 @@ def build_parser():
     if ik is not None:
         ik.add_parser(sub)
     return parser
-
-
-def split_ros_args(argv):
-    """(dexter arguments, ROS arguments after ``--ros-args``, or None)."""
-    if ROS_ARGS not in argv:
-        return list(argv), None
-    i = argv.index(ROS_ARGS)
-    return list(argv[:i]), list(argv[i + 1:])
-
-
-def parse(argv, parser=None):
-    """Parsed arguments of a command line (``--ros-args ...`` only for ``up``)."""
-    parser = parser or build_parser()
-    own, ros_args = split_ros_args(argv)
-    args = parser.parse_args(own)
-    if ros_args is not None and args.command != "up":
-        args.subparser.error("--ros-args is for `dexter up` only (it is passed to every node)")
-    args.ros_args = ros_args or []
-    return args
-
-
-def run_command(args, parser, session=None):
-    """Run parsed arguments; errors of a running suite become exit codes."""
-    from .session import CallFailed, SuiteNotRunning
-
-    try:
-        return args.run(args, parser, session=session) if session is not None else args.run(args, parser)
-    except SuiteNotRunning as error:
-        print(f"dexter: {error}", file=sys.stderr)
-        return EXIT_NO_SUITE
-    except CallFailed as error:
-        print(f"dexter: {error}", file=sys.stderr)
-        return EXIT_FAILED
 
 
 def main(argv=None):

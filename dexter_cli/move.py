@@ -107,10 +107,11 @@ class Mover:
     def __init__(self, session, stream=None):
         from rclpy.action import ActionClient
 
+        from dexter_common.topics import MOVE_ARM
         from dexter_interfaces.action import MoveArm
 
         self.session = session
-        self.name = session.name("move_arm")
+        self.name = session.name(MOVE_ARM)
         self.action = ActionClient(session.node, MoveArm, self.name)
         self.stream = stream if stream is not None else sys.stdout
 
@@ -157,10 +158,12 @@ class Mover:
         """Cancel the goal (controlled stop); call the stop service if the cancel is not answered."""
         from std_srvs.srv import Trigger
 
+        from dexter_common.topics import STOP
+
         cancel = self.session.in_spin_thread(handle.cancel_goal_async)
         if wait_future(cancel, CANCEL_TIMEOUT_S):
             return
-        self.session.call(Trigger, "stop", timeout=10.0, repeatable=True)
+        self.session.call(Trigger, STOP, timeout=10.0, repeatable=True)
 
 
 def print_result(result, as_json, interrupted=False):

@@ -125,7 +125,7 @@ def run(args, parser, session=None):
             return EXIT_BAD_INPUT
         title = args.title or args.input
     else:
-        during = check_window(args)
+        during = check_window(args, parser)
         series, code = _live(args, session, during)
         if series is None:
             return code or EXIT_FAILED
@@ -137,10 +137,12 @@ def run(args, parser, session=None):
 
 
 def _live(args, session, during):
+    from dexter_common.topics import JOINT_STATES, MOTION_STATUS
+
     from .bagfile import decode
 
     with open_session(args, session) as s:
-        topics = [s.name("joint_states"), s.name("motion_status")]
+        topics = [s.name(JOINT_STATES), s.name(MOTION_STATUS)]
         capture, messages, code = capture_window(s, topics, during, args.seconds, first_topic=topics[0])
     types = [capture.channels[m.topic].type_name for m in messages]
     typed = [(t, decode(t, m.data)) for t, m in zip(types, messages)]

@@ -22,16 +22,18 @@ def add_parsers(sub, ros):
 
 def read_q(session):
     """``read_arm_q`` response (repeatable call)."""
+    from dexter_common.topics import READ_ARM_Q
     from dexter_interfaces.srv import ReadArmQ
 
-    return session.call(ReadArmQ, "read_arm_q", repeatable=True, timeout=10.0)
+    return session.call(ReadArmQ, READ_ARM_Q, repeatable=True, timeout=10.0)
 
 
 def read_c(session):
     """``read_arm_c`` response (repeatable call)."""
+    from dexter_common.topics import READ_ARM_C
     from dexter_interfaces.srv import ReadArmC
 
-    return session.call(ReadArmC, "read_arm_c", repeatable=True, timeout=10.0)
+    return session.call(ReadArmC, READ_ARM_C, repeatable=True, timeout=10.0)
 
 
 def _failed(response):

@@ -15,8 +15,6 @@ import time
 
 from .common import EXIT_FAILED, EXIT_OK, open_session, positive_float
 
-DEFAULT_TOPICS = ("joint_states", "ee_pose", "motion_status", "motion_request", "planned_trajectory",
-                  "joint_command", "robot_description", "/diagnostics", "/tf", "/tf_static")
 SUITE_NODES = ("dexter_driver", "dexter_planner", "dexter_controller")
 #: Wall seconds recorded after a --during command ended (its last status messages).
 TAIL_S = 0.5
@@ -24,6 +22,15 @@ TAIL_S = 0.5
 NODES_TIMEOUT_S = 5.0
 #: Wall seconds to wait for the first joint_states before a --during command starts.
 FIRST_STATE_TIMEOUT_S = 5.0
+
+
+def default_topics():
+    """The topics recorded when ``--topics`` is not given (relative names are in the arm's namespace)."""
+    from dexter_common import topics
+
+    return (topics.JOINT_STATES, topics.EE_POSE, topics.MOTION_STATUS, topics.MOTION_REQUEST,
+            topics.PLANNED_TRAJECTORY, topics.JOINT_COMMAND, topics.ROBOT_DESCRIPTION, topics.DIAGNOSTICS,
+            topics.TF, topics.TF_STATIC)
 
 
 def add_window_options(parser):
@@ -45,13 +52,21 @@ def add_parser(sub, ros):
     parser.set_defaults(run=run, subparser=parser)
 
 
-def check_window(args):
-    """Parsed --during command (or None); a usage error when neither window option is given."""
+def check_window(args, parser):
+    """Parsed --during command (or None); a usage error when neither window option is given.
+
+    Parameters
+    ----------
+    args : argparse.Namespace
+        The recording command's parsed arguments.
+    parser : argparse.ArgumentParser
+        The ``dexter`` parser, which parses the ``--during`` command.
+    """
     from .during import parse_during
 
     if args.during is None and args.seconds is None:
         args.subparser.error("give --seconds S or --during \"COMMAND ...\"")
-    return parse_during(args.subparser, args.during) if args.during is not None else None
+    return parse_during(args.during, parser, args.subparser) if args.during is not None else None
 
 
 def wait_for_nodes(session, names, timeout):
@@ -69,9 +84,10 @@ def capture_window(session, topics, during, seconds, first_topic=None):
     from .capture import Capture
     from .during import run_during
 
+    from dexter_common.topics import READ_ARM_Q
     from dexter_interfaces.srv import ReadArmQ
 
-    session.client(ReadArmQ, "read_arm_q")  # the driver is there (else SuiteNotRunning, exit code 3)
+    session.client(ReadArmQ, READ_ARM_Q)  # the driver is there (else SuiteNotRunning, exit code 3)
     wait_for_nodes(session, SUITE_NODES, NODES_TIMEOUT_S)
     capture = Capture(session, topics)
     capture.start()
@@ -96,14 +112,16 @@ def capture_window(session, topics, during, seconds, first_topic=None):
 
 def run(args, parser, session=None):
     """Record and write the file; returns the exit code (the --during command's when it failed)."""
+    from dexter_common.topics import JOINT_STATES
+
     from .bagfile import write_mcap
 
-    during = check_window(args)
+    during = check_window(args, parser)
     if not args.output.endswith(".mcap"):
         args.subparser.error(f"the output must be a .mcap file, got '{args.output}'")
     with open_session(args, session) as s:
-        topics = [s.name(t) for t in (args.topics or DEFAULT_TOPICS)]
-        first = s.name("joint_states") if s.name("joint_states") in topics else None
+        topics = [s.name(t) for t in (args.topics or default_topics())]
+        first = s.name(JOINT_STATES) if s.name(JOINT_STATES) in topics else None
         capture, messages, code = capture_window(s, topics, during, args.seconds, first_topic=first)
     counts = write_mcap(args.output, capture.channels, messages)
     total = sum(counts.values())

@@ -98,7 +98,9 @@ class Session:
 
     def suite_visible(self):
         """True when any node or the joint_states publisher of the arm's namespace has been discovered."""
-        if self.node.count_publishers(self.name("joint_states")) > 0:
+        from dexter_common.topics import JOINT_STATES
+
+        if self.node.count_publishers(self.name(JOINT_STATES)) > 0:
             return True
         return any(name.startswith(f"{self.ns}/") for name in self.node_names())
 

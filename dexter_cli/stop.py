@@ -17,9 +17,11 @@ def run(args, parser, session=None):
     """Stop the arm; returns the exit code."""
     from std_srvs.srv import Trigger
 
+    from dexter_common.topics import STOP
+
     with open_session(args, session) as s:
         # Stopping twice is harmless: the call may be repeated if its answer is lost.
-        response = s.call(Trigger, "stop", timeout=10.0, repeatable=True)
+        response = s.call(Trigger, STOP, timeout=10.0, repeatable=True)
     if args.json:
         print(json.dumps({"success": bool(response.success), "message": response.message}))
     else:

@@ -28,7 +28,6 @@ from .session import normalize_namespace
 
 #: (role, console script) of the suite's nodes, in start order.
 NODES = (("driver", "dexter_driver"), ("planner", "dexter_planner"), ("controller", "dexter_controller"))
-SERVICES = ("read_arm_q", "read_arm_c", "move_arm_q", "move_arm_c", "move_arm_c7", "stop")
 POLL_S = 0.2
 _PR_SET_PDEATHSIG = 1
 
@@ -145,6 +144,7 @@ def describe_exit(code):
 
 def _wait_ready(suite, ns, timeout):
     """Wait until the services, the action and all three nodes answer; returns "" or what is missing."""
+    from dexter_common.topics import READ_ARM_Q
     from dexter_interfaces.srv import ReadArmQ
 
     from .move import Mover
@@ -156,7 +156,7 @@ def _wait_ready(suite, ns, timeout):
         missing = "the read_arm_q service"
         while time.monotonic() < deadline and suite.dead() is None:
             try:
-                session.call(ReadArmQ, "read_arm_q", timeout=2.0, repeatable=True)
+                session.call(ReadArmQ, READ_ARM_Q, timeout=2.0, repeatable=True)
                 missing = "the move_arm action"
                 Mover(session).wait_ready()
                 names = session.node_names()
@@ -173,11 +173,16 @@ def _wait_ready(suite, ns, timeout):
 
 
 def _print_ready(suite, ns, elapsed):
+    from dexter_common import topics
+
+    services = (topics.READ_ARM_Q, topics.READ_ARM_C, topics.MOVE_ARM_Q, topics.MOVE_ARM_C, topics.MOVE_ARM_C7,
+                topics.STOP)
     pids = ", ".join(f"{script} (pid {p.pid})" for script, p in suite.processes.items())
     print(f"dexter up: suite ready in {elapsed:.1f} s: {pids}")
-    print(f"  services  {' '.join(f'{ns}/{s}' for s in SERVICES)}")
-    print(f"  action    {ns}/move_arm (dexter_interfaces/action/MoveArm)")
-    print(f"  topics    {ns}/joint_states {ns}/ee_pose {ns}/motion_status /diagnostics")
+    print(f"  services  {' '.join(f'{ns}/{s}' for s in services)}")
+    print(f"  action    {ns}/{topics.MOVE_ARM} (dexter_interfaces/action/MoveArm)")
+    print(f"  topics    {ns}/{topics.JOINT_STATES} {ns}/{topics.EE_POSE} {ns}/{topics.MOTION_STATUS} "
+          f"{topics.DIAGNOSTICS}")
     print(f"  try       dexter q --ns {ns}  |  dexter watch --ns {ns}  |  dexter move-q 20 10 50 10 40 0 30 0")
     print("Ctrl-C stops the suite.", flush=True)
 

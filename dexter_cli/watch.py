@@ -39,10 +39,11 @@ class MotionWatch:
     def __init__(self, session):
         from rclpy.qos import QoSProfile, ReliabilityPolicy
 
+        from dexter_common.topics import MOTION_STATUS
         from dexter_interfaces.msg import MotionStatus
 
         self.latest = None
-        session.node.create_subscription(MotionStatus, session.name("motion_status"), self._on_status,
+        session.node.create_subscription(MotionStatus, session.name(MOTION_STATUS), self._on_status,
                                          QoSProfile(depth=10, reliability=ReliabilityPolicy.RELIABLE))
 
     def _on_status(self, msg):

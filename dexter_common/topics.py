@@ -26,6 +26,8 @@ MOVE_ARM_Q = "move_arm_q"
 MOVE_ARM_C = "move_arm_c"
 MOVE_ARM_C7 = "move_arm_c7"
 STOP = "stop"
+#: The Dexter moves as an action (dexter_interfaces/action/MoveArm), with feedback and cancel.
+MOVE_ARM = "move_arm"
 
 #: The internal topics between driver, planner and controller: every message counts. Anyone on the domain
 #: can publish on them, and a reader keeps only the newest ``depth`` samples not yet taken: with 10, a

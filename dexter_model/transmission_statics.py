@@ -91,13 +91,6 @@ def point_mass_wrench(mass, point, origin, gravity=GRAVITY_M_S2):
     return np.concatenate([force, np.cross(np.asarray(point, dtype=float) - np.asarray(origin, dtype=float), force)])
 
 
-def transmission_inertia(mass_matrix, coupling):
-    """Link inertia seen by each transmission, ``diag(C^-T M C^-1)`` (kg m^2): the ``J`` of its spring."""
-    C = np.asarray(coupling, dtype=float)
-    inverse = scipy.linalg.solve_triangular(C, np.eye(C.shape[0]), lower=True, unit_diagonal=True)
-    return np.diag(inverse.T @ np.asarray(mass_matrix, dtype=float) @ inverse).copy()
-
-
 def ringing_frequency(stiffness, link_inertia, motor_inertia=None):
     """Per-transmission natural frequency, rad/s: ``sqrt(K (1/J + 1/B))``, or ``sqrt(K/J)`` without ``B``."""
     inverse = 1.0 / np.asarray(link_inertia, dtype=float)

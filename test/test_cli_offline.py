@@ -8,7 +8,8 @@ import pytest
 
 from cli_harness import dexter
 from dexter_cli.common import image_size
-from dexter_cli.main import build_parser, split_ros_args
+from dexter_cli.command_line import split_ros_args
+from dexter_cli.main import build_parser
 from dexter_cli.msgdefs import SEPARATOR, DefinitionNotFound, field_types, full_text
 from dexter_cli.progress import ProgressLine, progress_line
 from dexter_cli.session import normalize_namespace
