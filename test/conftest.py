@@ -1,6 +1,6 @@
 """Test session set-up: the Dexter plugin (private DDS domain with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST,
 rclpy fixtures, joint_states invariants),
-and the lone driver that test modules share among their tests.
+the lone driver and the suite that test modules share among their tests.
 
 The plugin is imported rather than listed in ``pytest_plugins``, which pytest refuses in a conftest below
 the rootdir.
@@ -26,6 +26,20 @@ def driver(ros):
     node = NodeProcess("dexter_driver", {"mode": "fast", "fast_idle_rtf": 2.0, "allow_direct_commands": True})
     yield node
     assert node.stop() == 0, node.output()
+
+
+@pytest.fixture(scope="module")
+def suite(ros, request):
+    """Driver (fast mode), planner and controller, one suite per module; every node must exit cleanly.
+
+    A module sets the driver's parameters for its suite in ``SUITE_DRIVER_PARAMS`` (a dict, none by default).
+    """
+    from dexter_testing.suite import Suite
+
+    s = Suite(driver_params=getattr(request.module, "SUITE_DRIVER_PARAMS", None))
+    yield s
+    codes = s.stop()
+    assert set(codes.values()) == {0}, s.output()
 
 
 @pytest.fixture(autouse=True)

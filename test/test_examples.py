@@ -9,7 +9,6 @@ import numpy as np
 import pytest
 
 from dexter_model import RobotModel
-from dexter_testing.suite import Suite
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
@@ -26,14 +25,6 @@ def example(name, *args):
 def q_line(output):
     line = next(l for l in output.splitlines() if l.startswith("q [deg] "))
     return np.array([float(v) for v in line.split()[2:]])
-
-
-@pytest.fixture(scope="module")
-def suite(ros):
-    s = Suite()
-    yield s
-    codes = s.stop()
-    assert set(codes.values()) == {0}, s.output()
 
 
 @pytest.fixture

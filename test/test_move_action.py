@@ -12,7 +12,8 @@ from dexter_interfaces.srv import MoveArmQ
 from dexter_model import RobotModel
 from dexter_testing.client import stamp_s, wait_until
 from dexter_testing.processes import NodeProcess
-from dexter_testing.suite import Suite, ended, read_c, read_q
+from dexter_testing.suite import ended, read_c, read_q
+from move_arm_client import ActionCaller, goal_q
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
@@ -20,69 +21,10 @@ HOME_DEG = MODEL.to_user(MODEL.home)
 Goal, Result = MoveArm.Goal, MoveArm.Result
 
 
-class ActionCaller:
-    """MoveArm goals from the test client's node (its executor spins in the background)."""
-
-    def __init__(self, client, name="/dexter/move_arm"):
-        from rclpy.action import ActionClient
-
-        self.client = client
-        from dexter_common import topics
-
-        self.action = ActionClient(client.node, MoveArm, name, feedback_sub_qos_profile=topics.STATUS)
-        assert self.action.wait_for_server(timeout_sec=30), f"no action server {name}"
-
-    def send(self, goal, timeout=30.0, retry=False):
-        """Send a goal; returns (goal handle, feedback list).
-
-        ``retry``: send it again if no goal response comes within 10 s: a just-started server and a
-        fresh client may still be matching endpoints (DDS drops what crosses that). Only for goals that
-        may safely be sent twice.
-        """
-        feedback = []
-
-        def send():
-            return self.action.send_goal_async(goal, feedback_callback=lambda m: feedback.append(m.feedback))
-
-        future = self.client.in_spin_thread(send)
-        if retry:
-            try:
-                wait_until(future.done, 10.0, what="goal response")
-            except TimeoutError:
-                future = self.client.in_spin_thread(send)
-        wait_until(future.done, timeout, what="goal response")
-        handle = future.result()
-        assert handle.accepted
-        return handle, feedback
-
-    def result(self, handle, timeout=120.0):
-        """(GoalStatus status, MoveArm.Result) of a goal."""
-        future = self.client.in_spin_thread(handle.get_result_async)
-        wait_until(future.done, timeout, what="goal result")
-        return future.result().status, future.result().result
-
-    def run(self, goal, timeout=120.0, retry=False):
-        handle, feedback = self.send(goal, retry=retry)
-        status, result = self.result(handle, timeout)
-        return status, result, feedback
-
-
-@pytest.fixture(scope="module")
-def suite(ros):
-    s = Suite()
-    yield s
-    codes = s.stop()
-    assert set(codes.values()) == {0}, s.output()
-
-
 @pytest.fixture
 def action(suite, client):
     suite.wait_ready(client)
     return ActionCaller(client)
-
-
-def goal_q(q, velocity=1.0):
-    return Goal(mode=Goal.MODE_Q, target=[float(v) for v in q], velocity=velocity)
 
 
 def go_home(action):

@@ -6,14 +6,13 @@ accuracy, a stopped move at rest. The session's joint_states monitor checks ever
 """
 
 import numpy as np
-import pytest
 
 from dexter_common.topics import SERVICE_QOS
 from dexter_model import RobotModel
 from dexter_testing.client import RosClient
 from dexter_testing.move_loop import MoveLoop, Outcome, run_moves, summarize
 from dexter_testing.random_moves import MoveKind, RandomMoves
-from dexter_testing.suite import Suite, home_arm
+from dexter_testing.suite import home_arm
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
@@ -26,16 +25,11 @@ VELOCITY = (0.6, 1.0)
 MB = 1024.0 * 1024.0
 
 
-@pytest.fixture(scope="module")
-def suite(ros):
-    # The driver's default, the cable-driven arm: every move must end inside the encoder-space goal tolerance.
-    # A long lockstep budget: on a loaded machine a state's command may come later than the default 0.5 s of
-    # wall time, the driver would step on without it and the watchdog abort the move; the promise is for
-    # commands that come.
-    s = Suite(driver_params={"lockstep_timeout": 10.0})
-    yield s
-    codes = s.stop()
-    assert set(codes.values()) == {0}, s.output()
+# The suite of test/conftest.py with the driver's default, the cable-driven arm: every move must end inside the
+# encoder-space goal tolerance. A long lockstep budget: on a loaded machine a state's command may come later than
+# the default 0.5 s of wall time, the driver would step on without it and the watchdog abort the move; the promise
+# is for commands that come.
+SUITE_DRIVER_PARAMS = {"lockstep_timeout": 10.0}
 
 
 def test_random_moves_all_end_as_planned(suite, ros, joint_state_monitor):

@@ -20,7 +20,6 @@ from dexter_interfaces.srv import ReadArmQ
 from dexter_model import RobotModel
 from fjt_client import TrajectoryClient, duration_msg, joint_tolerances, moveit_style_trajectory
 from dexter_testing.client import stamp_s, wait_until
-from dexter_testing.suite import Suite
 from dexter_testing.suite import ended, home_arm, wait_ready
 from dexter_testing.suite import move_arm_q as move_q
 
@@ -34,14 +33,6 @@ NAMES = MODEL.joint_names
 Result = FollowJointTrajectory.Result
 #: A move of every joint, well inside the speed limits over 2 s.
 OFFSET = np.radians([10.0, -5.0, 8.0, 4.0, 6.0, -5.0, -7.0, 4.0])
-
-
-@pytest.fixture(scope="module")
-def suite(ros):
-    s = Suite()
-    yield s
-    codes = s.stop()
-    assert set(codes.values()) == {0}, s.output()
 
 
 @pytest.fixture(scope="module")

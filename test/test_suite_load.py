@@ -21,20 +21,12 @@ from dexter_testing.client import RosClient, stamp_ns
 from dexter_testing.move_loop import MoveLoop, MovesInBackground, summarize
 from dexter_testing.random_moves import RandomMoves
 from dexter_testing.read_load import ReadLoad
-from dexter_testing.suite import Suite, home_arm
+from dexter_testing.suite import home_arm
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
 READ_SERVICES = ["/dexter/read_arm_q", "/dexter/read_arm_c"]
 ROUNDS = 50
-
-
-@pytest.fixture(scope="module")
-def suite(ros):
-    s = Suite()
-    yield s
-    codes = s.stop()
-    assert set(codes.values()) == {0}, s.output()
 
 
 @pytest.fixture

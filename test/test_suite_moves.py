@@ -14,18 +14,10 @@ from dexter_interfaces.srv import MoveArmC, MoveArmC7
 from dexter_model import RobotModel
 from dexter_model.pose import pose_to_transform, rotation_error
 from dexter_testing.client import drop_counts, newest_diagnostic_values, stamp_s, wait_until
-from dexter_testing.suite import Suite, ended, home_arm, move_arm_q, read_c, read_q
+from dexter_testing.suite import ended, home_arm, move_arm_q, read_c, read_q
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
-
-
-@pytest.fixture(scope="module")
-def suite(ros):
-    s = Suite()
-    yield s
-    codes = s.stop()
-    assert set(codes.values()) == {0}, s.output()
 
 
 @pytest.fixture

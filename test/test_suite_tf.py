@@ -12,7 +12,6 @@ from dexter_model import RobotModel
 from dexter_model.link_frames import LinkFrames
 from dexter_model.urdf import build_urdf
 from dexter_testing.client import stamp_ns, stamp_s, wait_until
-from dexter_testing.suite import Suite
 from dexter_testing.suite import home_arm, wait_ready
 from dexter_testing.suite import move_arm_q as move_q
 
@@ -23,14 +22,6 @@ def go_home(client):
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
 LATCHED = QoSProfile(depth=1, reliability=ReliabilityPolicy.RELIABLE, durability=DurabilityPolicy.TRANSIENT_LOCAL)
-
-
-@pytest.fixture(scope="module")
-def suite(ros):
-    s = Suite()
-    yield s
-    codes = s.stop()
-    assert set(codes.values()) == {0}, s.output()
 
 
 @pytest.fixture
