@@ -2,11 +2,13 @@
 
 Each process is stopped by its own id (SIGINT, then SIGKILL of its own process group), and
 whatever still runs when the interpreter exits is stopped then. The logs of processes that
-exited cleanly are deleted at exit; the others stay for reading.
+exited cleanly are deleted at exit; the others stay for reading. A :class:`LogWindow` copies
+the logs of the processes of one stretch of a run (a test) to a folder of one's choice.
 """
 
 import atexit
 import os
+import shutil
 import signal
 import subprocess
 import sys
@@ -156,6 +158,46 @@ class ChildProcess:
             _running.remove(self)
         self.returncode = self.process.returncode
         return self.returncode
+
+
+class LogWindow:
+    """The processes of one stretch of a run: those running when it opens and those started after.
+
+    The pytest plugin opens one per test, so that a failing test keeps the logs of the nodes it ran with
+    (a module's suite started before it as well as the nodes it started and stopped itself).
+    """
+
+    def __init__(self):
+        self._first = len(_started)
+        self._running = list(_running)
+
+    def processes(self):
+        """Every process of the window, in start order."""
+        return self._running + [p for p in _started[self._first:] if p not in self._running]
+
+    def save(self, folder):
+        """Copy the log of every process of the window into ``folder`` (made, emptied first).
+
+        Parameters
+        ----------
+        folder : pathlib.Path
+            Where the copies go, as ``<name>-<pid>.log``.
+
+        Returns
+        -------
+        list of pathlib.Path
+            The copies, in start order; empty (and no folder made) when the window has no process.
+        """
+        children = self.processes()
+        if not children:
+            return []
+        shutil.rmtree(folder, ignore_errors=True)
+        folder.mkdir(parents=True)
+        copies = []
+        for child in children:
+            child.log.flush()
+            copies.append(Path(shutil.copyfile(child.log.name, folder / f"{child.name}-{child.pid}.log")))
+        return copies
 
 
 class NodeProcess(ChildProcess):

@@ -6,9 +6,14 @@ sets the environment before any test module imports rclpy. An integration test i
 checks every ``joint_states`` message of the session, and a test fails when a message that arrived
 during its set-up or its run left the robot's limits (a message during its tear-down makes the
 tear-down fail).
+
+A test that fails keeps the logs of the processes it ran with (:class:`~dexter_testing.processes.LogWindow`:
+the nodes of a module's suite, and those it started itself) in ``test-logs/<test id>/`` under the rootdir;
+its failure report names the folder (section "node logs").
 """
 
 import os
+import re
 
 from .environment import DOMAIN, TEST_DOMAINS, isolate
 
@@ -21,8 +26,11 @@ import pytest  # noqa: E402
 
 #: The robot whose limits every joint_states message is checked against.
 ROBOT_CONFIG = "dexter"
+#: Where a failing test's node logs go, under the rootdir (one folder per test id).
+LOG_FOLDER = "test-logs"
 _MONITOR = pytest.StashKey()
 _CHECKED = pytest.StashKey()
+_LOGS = pytest.StashKey()
 
 
 @pytest.fixture(scope="session")
@@ -82,6 +90,32 @@ def _checked(item):
     if report:
         pytest.fail(report, pytrace=False)
     return result
+
+
+def log_folder(item):
+    """The folder of ``item``'s node logs: ``test-logs/`` under the rootdir, then its id made a file name."""
+    return item.config.rootpath / LOG_FOLDER / re.sub(r"[^A-Za-z0-9_.-]+", "-", item.nodeid).strip("-")
+
+
+@pytest.hookimpl(tryfirst=True)
+def pytest_runtest_setup(item):
+    """Open the test's log window before any fixture of it starts a process."""
+    from .processes import LogWindow
+
+    item.stash[_LOGS] = LogWindow()
+
+
+@pytest.hookimpl(wrapper=True)
+def pytest_runtest_makereport(item, call):
+    """A failed phase saves the logs of the test's processes, and its report says where."""
+    report = yield
+    window = item.stash.get(_LOGS, None)
+    if report.failed and window is not None:
+        copies = window.save(log_folder(item))
+        if copies:
+            report.sections.append(("node logs", f"saved in {copies[0].parent}: "
+                                                  + ", ".join(c.name for c in copies)))
+    return report
 
 
 @pytest.hookimpl(wrapper=True)

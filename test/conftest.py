@@ -1,5 +1,5 @@
 """Test session set-up: the Dexter plugin (private DDS domain with ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST,
-rclpy fixtures, joint_states invariants),
+rclpy fixtures, joint_states invariants, the node logs of a failing test kept in test-logs/),
 the lone driver and the suite that test modules share among their tests.
 
 The plugin is imported rather than listed in ``pytest_plugins``, which pytest refuses in a conftest below
@@ -12,6 +12,8 @@ from dexter_testing.pytest_plugin import (  # noqa: F401
     client,
     joint_state_monitor,
     pytest_runtest_call,
+    pytest_runtest_makereport,
+    pytest_runtest_setup,
     pytest_runtest_teardown,
     pytest_terminal_summary,
     ros,
