@@ -1,4 +1,5 @@
-"""The tf2_msgs and control_msgs types match a real ROS 2 Jazzy peer's (RIHS01 type hashes).
+"""The tf2_msgs, control_msgs and simulation_interfaces types match a real ROS 2 Jazzy peer's
+(RIHS01 type hashes).
 
 The hash (REP 2011) covers the type name and every field's name and type, recursively; it leaves
 out comments, constants and default values. Equal hashes mean that a real Jazzy peer sees the
@@ -18,7 +19,10 @@ from jazzy_type_hashes import EXPECTED
 
 # The interface files whose type description lists the types above.
 SOURCES = ["tf2_msgs/msg/TFMessage", "control_msgs/msg/JointTolerance",
-           "control_msgs/msg/JointComponentTolerance", "control_msgs/action/FollowJointTrajectory"]
+           "control_msgs/msg/JointComponentTolerance", "control_msgs/action/FollowJointTrajectory",
+           "simulation_interfaces/msg/Result", "simulation_interfaces/msg/SimulationState",
+           "simulation_interfaces/msg/SimulatorFeatures", "simulation_interfaces/srv/ResetSimulation",
+           "simulation_interfaces/srv/GetSimulationState", "simulation_interfaces/srv/StepSimulation"]
 
 
 def share_dir(package):
@@ -75,3 +79,46 @@ def test_python_types_have_the_upstream_fields_and_constants():
     assert list(FollowJointTrajectory.Feedback.get_fields_and_field_types()) == [
         "header", "joint_names", "desired", "actual", "error",
         "multi_dof_joint_names", "multi_dof_desired", "multi_dof_actual", "multi_dof_error"]
+
+
+def test_simulation_interfaces_python_types_have_the_upstream_fields_and_constants():
+    from simulation_interfaces.action import SimulateSteps
+    from simulation_interfaces.msg import Result, SimulationState, SimulatorFeatures
+    from simulation_interfaces.srv import (GetSimulationState, GetSimulatorFeatures,
+                                           ResetSimulation, SetSimulationState, StepSimulation)
+
+    assert list(Result.get_fields_and_field_types()) == ["result", "error_message"]
+    assert [Result.RESULT_FEATURE_UNSUPPORTED, Result.RESULT_OK, Result.RESULT_NOT_FOUND,
+            Result.RESULT_INCORRECT_STATE, Result.RESULT_OPERATION_FAILED] == [0, 1, 2, 3, 4]
+    assert list(SimulationState.get_fields_and_field_types()) == ["state"]
+    assert [SimulationState.STATE_STOPPED, SimulationState.STATE_PLAYING,
+            SimulationState.STATE_PAUSED, SimulationState.STATE_QUITTING,
+            SimulationState.STATE_NO_WORLD, SimulationState.STATE_LOADING_WORLD] == [0, 1, 2, 3, 4, 5]
+    assert SimulatorFeatures.get_fields_and_field_types() == {
+        "features": "sequence<uint16>", "spawn_formats": "sequence<string>",
+        "custom_info": "string"}
+    assert [SimulatorFeatures.SIMULATION_RESET, SimulatorFeatures.SIMULATION_RESET_TIME,
+            SimulatorFeatures.SIMULATION_RESET_STATE, SimulatorFeatures.SIMULATION_RESET_SPAWNED,
+            SimulatorFeatures.SIMULATION_STATE_GETTING, SimulatorFeatures.SIMULATION_STATE_SETTING,
+            SimulatorFeatures.SIMULATION_STATE_PAUSE] == [20, 21, 22, 23, 24, 25, 26]
+    assert [SimulatorFeatures.STEP_SIMULATION_SINGLE, SimulatorFeatures.STEP_SIMULATION_MULTIPLE,
+            SimulatorFeatures.STEP_SIMULATION_ACTION] == [31, 32, 33]
+    assert list(GetSimulatorFeatures.Request.get_fields_and_field_types()) == []
+    assert list(GetSimulatorFeatures.Response.get_fields_and_field_types()) == ["features"]
+    assert list(ResetSimulation.Request.get_fields_and_field_types()) == ["scope"]
+    assert [ResetSimulation.Request.SCOPE_DEFAULT, ResetSimulation.Request.SCOPE_TIME,
+            ResetSimulation.Request.SCOPE_STATE, ResetSimulation.Request.SCOPE_SPAWNED,
+            ResetSimulation.Request.SCOPE_ALL] == [0, 1, 2, 4, 255]
+    assert list(ResetSimulation.Response.get_fields_and_field_types()) == ["result"]
+    assert list(GetSimulationState.Response.get_fields_and_field_types()) == ["state", "result"]
+    assert list(SetSimulationState.Request.get_fields_and_field_types()) == ["state"]
+    response = SetSimulationState.Response
+    assert [response.ALREADY_IN_TARGET_STATE, response.STATE_TRANSITION_ERROR,
+            response.INCORRECT_TRANSITION] == [101, 102, 103]
+    assert StepSimulation.Request.get_fields_and_field_types() == {"steps": "uint64"}
+    assert StepSimulation.Request().steps == 1
+    assert list(StepSimulation.Response.get_fields_and_field_types()) == ["result"]
+    assert SimulateSteps.Goal.get_fields_and_field_types() == {"steps": "uint64"}
+    assert list(SimulateSteps.Result.get_fields_and_field_types()) == ["result"]
+    assert SimulateSteps.Feedback.get_fields_and_field_types() == {
+        "completed_steps": "uint64", "remaining_steps": "uint64"}

@@ -13,7 +13,7 @@ from pathlib import Path
 import pytest
 
 REPO = Path(__file__).resolve().parents[1]
-COPIES = ("tf2_msgs", "control_msgs")
+COPIES = ("tf2_msgs", "control_msgs", "simulation_interfaces")
 MARK = '<maintainer email="maintainers@dexter-robotics.org">'
 FOREIGN_XML = '<package format="3"><name>{0}</name><maintainer email="x@ros.org">ROS</maintainer></package>'
 
@@ -48,12 +48,20 @@ def add_package(prefix, package, xml, index=True):
 
 
 def test_empty_prefix_builds_everything(tmp_path):
-    assert planned(tmp_path) == {"tf2_msgs": True, "control_msgs": True, "dexter_interfaces": True}
+    assert planned(tmp_path) == {"tf2_msgs": True, "control_msgs": True,
+                                 "simulation_interfaces": True, "dexter_interfaces": True}
 
 
 def test_package_from_elsewhere_is_not_built(tmp_path):
     add_package(tmp_path, "control_msgs", FOREIGN_XML.format("control_msgs"))
-    assert planned(tmp_path) == {"tf2_msgs": True, "control_msgs": False, "dexter_interfaces": True}
+    assert planned(tmp_path) == {"tf2_msgs": True, "control_msgs": False,
+                                 "simulation_interfaces": True, "dexter_interfaces": True}
+
+
+def test_simulation_interfaces_from_elsewhere_is_not_built(tmp_path):
+    add_package(tmp_path, "simulation_interfaces", FOREIGN_XML.format("simulation_interfaces"))
+    assert planned(tmp_path) == {"tf2_msgs": True, "control_msgs": True,
+                                 "simulation_interfaces": False, "dexter_interfaces": True}
 
 
 def test_package_xml_without_index_entry_counts_as_provided(tmp_path):
@@ -66,7 +74,8 @@ def test_own_earlier_install_is_rebuilt(tmp_path):
         xml = (REPO / "interfaces" / package / "package.xml").read_text()
         assert MARK in xml, f"interfaces/{package}/package.xml lost the marker the Makefile looks for"
         add_package(tmp_path, package, xml)
-    assert planned(tmp_path) == {"tf2_msgs": True, "control_msgs": True, "dexter_interfaces": True}
+    assert planned(tmp_path) == {"tf2_msgs": True, "control_msgs": True,
+                                 "simulation_interfaces": True, "dexter_interfaces": True}
 
 
 def test_importable_python_package_counts_as_provided(tmp_path):
@@ -76,7 +85,8 @@ def test_importable_python_package_counts_as_provided(tmp_path):
     python = bin_dir / "python"
     python.write_text("#!/bin/sh\nexit 0\n")
     python.chmod(0o755)
-    assert planned(tmp_path) == {"tf2_msgs": False, "control_msgs": False, "dexter_interfaces": True}
+    assert planned(tmp_path) == {"tf2_msgs": False, "control_msgs": False,
+                                 "simulation_interfaces": False, "dexter_interfaces": True}
 
 
 def test_dexter_interfaces_is_never_skipped(tmp_path):
