@@ -1,8 +1,10 @@
 """Conversions between ROS messages and numpy values (REP 103 units)."""
 
 import array
+from dataclasses import dataclass
 
 import numpy as np
+from builtin_interfaces.msg import Duration
 from scipy.spatial.transform import Rotation
 
 from dexter_model.pose import matrix_to_quaternion
@@ -17,6 +19,69 @@ def ns_to_stamp(ns, msg):
     """Fill a builtin_interfaces/Time from integer nanoseconds; returns it."""
     msg.sec, msg.nanosec = divmod(int(ns), 1_000_000_000)
     return msg
+
+
+def duration_to_seconds(duration):
+    """builtin_interfaces/Duration -> float seconds."""
+    return duration.sec + 1e-9 * duration.nanosec
+
+
+def seconds_to_duration(seconds):
+    """A builtin_interfaces/Duration of ``seconds`` (s, rounded to the nanosecond)."""
+    sec, nanosec = divmod(int(round(seconds * 1e9)), 1_000_000_000)
+    return Duration(sec=sec, nanosec=nanosec)
+
+
+#: The per-joint fields of a trajectory_msgs/JointTrajectoryPoint.
+POINT_FIELDS = ("positions", "velocities", "accelerations", "effort")
+
+
+@dataclass(frozen=True)
+class TrajectoryPoints:
+    """The points of a trajectory_msgs/JointTrajectory as numpy values, in the message's joint order.
+
+    Attributes
+    ----------
+    times : numpy.ndarray
+        ``time_from_start`` of each point, s, shape (k,).
+    positions, velocities, accelerations, effort : numpy.ndarray or tuple of numpy.ndarray
+        rad, rad/s, rad/s^2, N m: a (k, m) array when every point gives the field with m values (m = 0
+        when none does); else, the points differing, one 1-D array per point (the receiver's checks
+        name the point).
+    """
+
+    times: np.ndarray
+    positions: np.ndarray | tuple
+    velocities: np.ndarray | tuple
+    accelerations: np.ndarray | tuple
+    effort: np.ndarray | tuple
+
+    def matrix(self, name):
+        """The (k, m) array of the field ``name``, or None when no point gives it.
+
+        Raises ValueError when the points give it with different sizes (some of them, none).
+        """
+        values = getattr(self, name)
+        if isinstance(values, tuple):
+            sizes = sorted({row.size for row in values})
+            raise ValueError(f"the points give {' or '.join(map(str, sizes))} {name}")
+        return values if values.shape[1] else None
+
+
+def _point_field(points, name):
+    rows = [getattr(p, name) for p in points]
+    if not rows:
+        return np.zeros((0, 0))
+    if len({len(row) for row in rows}) == 1:
+        return np.array(rows, dtype=float)
+    return tuple(np.asarray(row, dtype=float) for row in rows)
+
+
+def trajectory_points(trajectory):
+    """The :class:`TrajectoryPoints` of a trajectory_msgs/JointTrajectory."""
+    points = trajectory.points
+    times = np.array([duration_to_seconds(p.time_from_start) for p in points], dtype=float)
+    return TrajectoryPoints(times, *(_point_field(points, name) for name in POINT_FIELDS))
 
 
 def transform_to_pose_msg(T, msg):

@@ -5,12 +5,11 @@ import time
 from collections import OrderedDict
 
 import numpy as np
-from builtin_interfaces.msg import Duration
 from rclpy.node import Node
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from dexter_common import topics
-from dexter_common.conversions import pose_msg_to_transform
+from dexter_common.conversions import pose_msg_to_transform, seconds_to_duration, trajectory_points
 from dexter_common.parameters import declare_all, declare_config
 from dexter_common.runner import run_node
 from dexter_interfaces.msg import MotionRequest, MotionStatus, PlannedTrajectory
@@ -21,22 +20,8 @@ from .ik import IKSolver
 from .planning import Plan, plan_cartesian_move, plan_followed_trajectory, plan_joint_move
 from .settings import PlannerSettings
 
-#: Answers kept for re-sent requests.
+#: Answers kept for re-sent requests (each with the request it answers).
 ANSWERS_KEPT = 8
-
-
-def _request_key(request):
-    """Everything a request asks for: a re-send has the same key."""
-    pose = request.goal_pose
-    return (request.stamp.sec, request.stamp.nanosec, request.type, tuple(request.start_position),
-            tuple(request.goal_position), pose.position.x, pose.position.y, pose.position.z, pose.orientation.x,
-            pose.orientation.y, pose.orientation.z, pose.orientation.w, request.goal_elbow, request.goal_j0,
-            request.velocity, request.profile)
-
-
-def _duration(seconds):
-    sec, nanosec = divmod(int(round(seconds * 1e9)), 1_000_000_000)
-    return Duration(sec=sec, nanosec=nanosec)
 
 
 class PlannerNode(Node):
@@ -85,27 +70,23 @@ class PlannerNode(Node):
         if list(trajectory.joint_names) != list(self.model.joint_names):
             return Plan(False, f"trajectory.joint_names must be {', '.join(self.model.joint_names)} in this order "
                                f"(got {', '.join(trajectory.joint_names)})", error_code=ErrorCode.INVALID_JOINTS)
-        points = trajectory.points
-        if not points:
-            return Plan(False, "the trajectory has no points", error_code=ErrorCode.INVALID_GOAL)
-        times = np.array([p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec for p in points])
+        points = trajectory_points(trajectory)
         try:
-            Q = np.array([p.positions for p in points], dtype=float)
-            QD = np.array([p.velocities for p in points], dtype=float) if len(points[0].velocities) else None
-            QDD = np.array([p.accelerations for p in points], dtype=float) if len(points[0].accelerations) else None
+            Q, QD, QDD = (points.matrix(name) for name in ("positions", "velocities", "accelerations"))
         except ValueError as error:
             return Plan(False, f"ragged trajectory points: {error}", error_code=ErrorCode.INVALID_GOAL)
-        return plan_followed_trajectory(self.model, times, Q, QD, QDD, q_start, self.settings)
+        if Q is None:
+            return Plan(False, "the trajectory has no points with positions", error_code=ErrorCode.INVALID_GOAL)
+        return plan_followed_trajectory(self.model, points.times, Q, QD, QDD, q_start, self.settings)
 
     def _on_request(self, request):
         if request.type == MotionRequest.TYPE_STOP:
             return
-        # A repeated request (same motion id, same content) is the driver re-sending one not yet
-        # answered: the answer is published again, not planned again (a slow plan would otherwise pile
-        # re-sends up behind it).
-        key = _request_key(request)
+        # A repeated request (equal in every field, the motion id included) is the driver re-sending one
+        # not yet answered: the answer is published again, not planned again (a slow plan would otherwise
+        # pile re-sends up behind it).
         answered = self._answered.get(request.motion_id)
-        if answered is not None and answered[0] == key:
+        if answered is not None and answered[0] == request:
             for msg in answered[1]:
                 (self.status_pub if isinstance(msg, MotionStatus) else self.trajectory_pub).publish(msg)
             return
@@ -126,7 +107,7 @@ class PlannerNode(Node):
             msg.trajectory.joint_names = list(self.model.joint_names)
             msg.trajectory.points = [
                 JointTrajectoryPoint(positions=q.tolist(), velocities=qd.tolist(), accelerations=qdd.tolist(),
-                                     time_from_start=_duration(t))
+                                     time_from_start=seconds_to_duration(t))
                 for t, q, qd, qdd in zip(plan.times, plan.positions, plan.velocities, plan.accelerations)
             ]
         else:
@@ -139,7 +120,7 @@ class PlannerNode(Node):
             sent.append(status)
         self.trajectory_pub.publish(msg)
         sent.append(msg)
-        self._answered[request.motion_id] = (key, sent)
+        self._answered[request.motion_id] = (request, sent)
         while len(self._answered) > ANSWERS_KEPT:
             self._answered.popitem(last=False)
 

@@ -19,8 +19,7 @@ from .cartesian import CartesianLine
 from .ik import IKFailure
 from .path import PathFault, follow_line
 from .settings import PROFILES, PlannerSettings
-from .timing import (QUINTIC_PEAK_VELOCITY, path_parameter_at, path_time_law, quintic_law, scaled_limits,
-                     time_scale_factor)
+from .timing import QUINTIC_PEAK_VELOCITY, path_parameter_at, path_time_law, quintic_law, scaled_limits, time_scaled
 from .trajectory import CubicSpline, Quintic, QuinticHermite, Trapezoidal
 
 
@@ -70,8 +69,8 @@ class Plan:
         return float(self.times[-1]) if self.times.size else 0.0
 
 
-def _failure(reason, error_code=ErrorCode.PLANNING_FAILED, ik_failure=None):
-    return Plan(success=False, reason=reason, error_code=error_code, ik_failure=ik_failure)
+def _failure(reason, error_code=ErrorCode.PLANNING_FAILED, ik_failure=None, path_fault=None):
+    return Plan(success=False, reason=reason, error_code=error_code, ik_failure=ik_failure, path_fault=path_fault)
 
 
 def _sample_times(duration, period):
@@ -79,8 +78,7 @@ def _sample_times(duration, period):
     if duration <= 0.0:
         return np.array([0.0])
     count = int(math.ceil(duration / period - 1e-9))
-    times = np.linspace(0.0, duration, count + 1)
-    return times
+    return np.linspace(0.0, duration, count + 1)
 
 
 def _grid_with_knots(duration, period, knots):
@@ -104,6 +102,16 @@ def _check_limits(model, positions, velocities, accelerations, vmax, amax):
             return (f"J{j} {name} {math.degrees(peak[j]):.2f} {unit} above its limit "
                     f"{math.degrees(limit[j]):.2f} {unit}")
     return ""
+
+
+def _timed_samples(times, Q, vmax, amax):
+    """Velocities and accelerations of joint samples (finite differences, at rest at both ends), the time axis
+    stretched where they exceed a limit (seed 004 kinematic scaling): ``(times, QD, QDD, scale)``."""
+    QD = np.gradient(Q, times, axis=0, edge_order=2)
+    QDD = np.gradient(QD, times, axis=0, edge_order=2)
+    QD[0] = QD[-1] = 0.0
+    QDD[0] = QDD[-1] = 0.0
+    return time_scaled(times, QD, QDD, vmax, amax)
 
 
 def _nominal_rate(line, s):
@@ -137,7 +145,7 @@ def _retime(model, solve, path, line, vmax, amax, settings):
     Returns
     -------
     tuple or Plan
-        ``(times, Q, QD, QDD, scale)`` or a refusal.
+        ``(Q, times, QD, QDD, scale)`` or a refusal.
     """
     try:
         t, sdot, sddot = path_time_law(path.s, path.positions, _nominal_rate(line, path.s), vmax, amax)
@@ -158,14 +166,7 @@ def _retime(model, solve, path, line, vmax, amax, settings):
                                 f"{solution.reason or 'jump from the path sample before it'}",
                                 ik_failure=solution.failure)
             Q[k] = solution.q
-    QD = np.gradient(Q, times, axis=0, edge_order=2)
-    QDD = np.gradient(QD, times, axis=0, edge_order=2)
-    QD[0] = QD[-1] = 0.0
-    QDD[0] = QDD[-1] = 0.0
-    scale = time_scale_factor(QD, QDD, vmax, amax)
-    if scale <= 1.0:
-        return times, Q, QD, QDD, 1.0
-    return times * scale, Q, QD / scale, QDD / (scale * scale), scale
+    return Q, *_timed_samples(times, Q, vmax, amax)
 
 
 def plan_joint_move(model, q_start, q_goal, velocity_ratio, profile="", settings=None):
@@ -258,9 +259,8 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
     duration = max(line.min_duration, QUINTIC_PEAK_VELOCITY * abs(elbow_delta) / vang,
                    QUINTIC_PEAK_VELOCITY * abs(j0_delta) / vj0)
     if duration == 0.0:
-        times = np.array([0.0])
         Q = q_start[None, :].copy()
-        return Plan(True, "", times, Q, np.zeros_like(Q), np.zeros_like(Q), summary="already at the goal")
+        return Plan(True, "", np.zeros(1), Q, np.zeros_like(Q), np.zeros_like(Q), summary="already at the goal")
     line = CartesianLine(T_start[:3, 3], T_start[:3, :3], T_goal[:3, 3], T_goal[:3, :3], vlin, vang,
                          duration=duration)
     times = _sample_times(duration, settings.sample_period_s)
@@ -279,9 +279,7 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
                        describe=lambda s: f" ({1000.0 * s * line.length:.1f} mm along the line)",
                        sweep_rate=math.radians(settings.self_motion_sweep_deg))
     if not path.success:
-        plan = _failure(path.reason, ik_failure=path.ik_failure)
-        plan.path_fault = path.fault
-        return plan
+        return _failure(path.reason, ik_failure=path.ik_failure, path_fault=path.fault)
     Q = path.positions
     if j0_goal is not None:
         Q[:, 0] = q_start[0] + path.s * j0_delta
@@ -291,16 +289,10 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
         retimed = _retime(model, solve, path, line, vmax, amax, settings)
         if isinstance(retimed, Plan):
             return retimed
-        times, Q, QD, QDD, scale = retimed
+        Q, times, QD, QDD, scale = retimed
     else:
-        QD = np.gradient(Q, times, axis=0, edge_order=2)
-        QDD = np.gradient(QD, times, axis=0, edge_order=2)
-        QD[0] = QD[-1] = 0.0
-        QDD[0] = QDD[-1] = 0.0
-        scale = time_scale_factor(QD, QDD, vmax, amax)
-        if scale > 1.0:
-            # Seed 004 kinematic scaling: the same path, slower, so that no joint exceeds its limits.
-            times, QD, QDD = times * scale, QD / scale, QDD / (scale * scale)
+        # The same path, slower where needed, so that no joint exceeds its limits.
+        times, QD, QDD, scale = _timed_samples(times, Q, vmax, amax)
     reason = _check_limits(model, Q, QD, QDD, vmax, amax)
     if reason:
         return _failure(reason)
@@ -396,14 +388,11 @@ def plan_followed_trajectory(model, times, Q, QD=None, QDD=None, q_start=None, s
                             f"{math.degrees(value):.3f} deg, outside its limits [{lower:.1f}, {upper:.1f}] deg",
                             ErrorCode.INVALID_GOAL)
     vmax, amax = model.limits.velocity, model.limits.acceleration
-    scale = time_scale_factor(PD, PDD, vmax, amax)
     summary = f"{kind} through {len(times)} points in {samples[-1]:.3f} s"
-    if scale > 1.0 + 1e-9:
-        samples, PD, PDD = samples * scale, PD / scale, PDD / (scale * scale)
+    samples, PD, PDD, scale = time_scaled(samples, PD, PDD, vmax, amax)
+    if scale > 1.0:
         summary += (f", time-scaled x{scale:.4f} (the interpolation between the points exceeded a speed or "
                     "acceleration limit)")
-    else:
-        scale = 1.0
     reason = _check_limits(model, P, PD, PDD, vmax, amax)
     if reason:
         return _failure(reason)

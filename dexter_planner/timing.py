@@ -19,6 +19,7 @@ __all__ = [
     "trapezoidal_timing",
     "scaled_limits",
     "time_scale_factor",
+    "time_scaled",
     "path_time_law",
     "path_parameter_at",
 ]
@@ -194,7 +195,7 @@ def time_scale_factor(qd, qdd, vmax, amax):
     Returns
     -------
     float
-        ``k >= 1``; use it with :class:`ScaledTrajectory`. Only as good as the
+        ``k >= 1``; :func:`time_scaled` applies it. Only as good as the
         sampling: peaks between samples are not seen.
     """
     qd = np.atleast_2d(np.asarray(qd, dtype=float))
@@ -211,6 +212,36 @@ def time_scale_factor(qd, qdd, vmax, amax):
     k_vel = float(np.max(np.max(np.abs(qd), axis=0) / v))
     k_acc = math.sqrt(float(np.max(np.max(np.abs(qdd), axis=0) / a)))
     return max(1.0, k_vel, k_acc)
+
+
+def time_scaled(times, qd, qdd, vmax, amax):
+    """A sampled trajectory played just slow enough to stay within the limits (seed 004 §7.4).
+
+    The planner's one kinematic time scaling: the same positions, at the
+    times stretched by ``k`` = :func:`time_scale_factor`, so the velocities
+    divide by ``k`` and the accelerations by ``k**2``. A factor within
+    ``1e-9`` of 1 is rounding, not an excess: nothing is scaled then.
+
+    Parameters
+    ----------
+    times : array_like, shape (m,)
+        Sample times [s].
+    qd, qdd : array_like, shape (m, n)
+        Sampled velocities [rad/s] and accelerations [rad/s^2].
+    vmax, amax : array_like, shape (n,) or scalar
+        Limits, > 0.
+
+    Returns
+    -------
+    times, qd, qdd : ndarray
+        The scaled samples (the ones given when ``k`` is 1).
+    k : float
+        The factor applied, >= 1.
+    """
+    k = time_scale_factor(qd, qdd, vmax, amax)
+    if k <= 1.0 + 1e-9:
+        return times, qd, qdd, 1.0
+    return times * k, qd / k, qdd / (k * k), k
 
 
 def path_time_law(s, q, sdot_max, vmax, amax):

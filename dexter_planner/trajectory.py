@@ -7,24 +7,22 @@ scaling section 7.4):
 
 - :class:`Quintic` -- ``r(s) = 10 s^3 - 15 s^4 + 6 s^5``, C2, rest to rest.
 - :class:`Trapezoidal` -- synchronised trapezoidal velocity, minimum time.
-- :class:`Cubic` -- cubic point to point with given end velocities.
 - :class:`CubicSpline` -- C2 cubic spline through via points.
 - :class:`QuinticHermite` -- quintic through via points with given velocities and accelerations.
-- :class:`ScaledTrajectory` -- any trajectory slowed down by a factor ``k``.
 
-The time laws they use live in :mod:`dexter_planner.timing`; trajectories
+The time laws they use, and the kinematic time scaling of sampled
+trajectories, live in :mod:`dexter_planner.timing`; trajectories
 given by samples (:class:`~dexter_model.trajectory.SampledTrajectory`) in
 :mod:`dexter_model.trajectory`.
 """
 
 import numpy as np
 
-from dexter_model.trajectory import (Trajectory, as_limits, as_matrix, as_vector, hermite, knots_and_rows,
-                                     positive_scalar, segment_index)
+from dexter_model.trajectory import Trajectory, as_limits, as_matrix, as_vector, hermite, knots_and_rows, segment_index
 
-from .timing import (checked_duration, quintic_law, quintic_min_time, trapezoidal_timing)
+from .timing import checked_duration, quintic_law, quintic_min_time, trapezoidal_timing
 
-__all__ = ["Quintic", "Trapezoidal", "Cubic", "CubicSpline", "QuinticHermite", "ScaledTrajectory"]
+__all__ = ["Quintic", "Trapezoidal", "CubicSpline", "QuinticHermite"]
 
 
 def _solve_tridiagonal(sub, diag, sup, rhs):
@@ -197,36 +195,6 @@ class Trapezoidal(Trajectory):
         return q, qd, qdd
 
 
-class Cubic(Trajectory):
-    """Cubic point-to-point move with given end velocities (seed 004).
-
-    Parameters
-    ----------
-    q0, q1 : array_like, shape (n,)
-        Start and goal positions [rad].
-    duration : float
-        Duration [s], > 0.
-    v0, v1 : array_like, shape (n,) or scalar, optional
-        Start and end velocities [rad/s]; default 0. Acceleration is not zero
-        at the ends. The clamping outside ``[0, duration]`` still returns
-        zero velocity, so with non-zero ``v0``/``v1`` do not sample outside.
-    """
-
-    def __init__(self, q0, q1, duration, v0=0.0, v1=0.0):
-        self.q_start = as_vector(q0, "q0")
-        n = self.n
-        self.q_goal = as_vector(q1, "q1", n)
-        self.duration = positive_scalar(duration, "duration")
-        self.v0 = as_vector(v0, "v0", n, broadcast=True)
-        self.v1 = as_vector(v1, "v1", n, broadcast=True)
-
-    def _evaluate(self, ts):
-        m = ts.shape[0]
-        rows = np.ones((m, 1))
-        return hermite(ts, np.full(m, self.duration), rows * self.q_start,
-                        rows * self.q_goal, rows * self.v0, rows * self.v1)
-
-
 class CubicSpline(Trajectory):
     """C2 cubic spline through via points with given end velocities.
 
@@ -249,8 +217,11 @@ class CubicSpline(Trajectory):
     points : array_like, shape (k, n)
         Via points [rad].
     v0, v1 : array_like, shape (n,) or scalar, optional
-        Start and end velocities [rad/s]; default 0 (same caveat about
-        clamping as :class:`Cubic`).
+        Start and end velocities [rad/s]; default 0. Acceleration is not
+        zero at the ends. The clamping outside ``[0, duration]`` still
+        returns zero velocity, so with non-zero ``v0``/``v1`` do not sample
+        outside. Two knots make it the cubic point to point with these end
+        velocities.
 
     Attributes
     ----------
@@ -336,34 +307,3 @@ class QuinticHermite(Trajectory):
         qd = (v0 * h + s * (a0 * h * h + s * (3.0 * c3 + s * (4.0 * c4 + s * 5.0 * c5)))) / h
         qdd = (a0 * h * h + s * (6.0 * c3 + s * (12.0 * c4 + s * 20.0 * c5))) / (h * h)
         return q, qd, qdd
-
-
-class ScaledTrajectory(Trajectory):
-    """A trajectory played ``k`` times slower (seed 004 §7.4).
-
-    ``q'(t) = q(t / k)``, so ``qd' = qd / k`` and ``qdd' = qdd / k**2`` and
-    the duration becomes ``k * duration``. Pair with
-    :func:`time_scale_factor`.
-
-    Parameters
-    ----------
-    traj : Trajectory
-        The trajectory to stretch.
-    k : float
-        Time-stretch factor, > 0 (``k > 1`` is slower).
-    """
-
-    def __init__(self, traj, k):
-        if not isinstance(traj, Trajectory):
-            raise ValueError(f"traj must be a Trajectory, got {type(traj).__name__}")
-        self.traj = traj
-        self.k = positive_scalar(k, "k")
-        self.q_start, self.q_goal = traj.q_start, traj.q_goal
-        self.duration = traj.duration * self.k
-
-    def _evaluate(self, ts):
-        k = self.k
-        # keep within the inner profile even if t / k rounds past its end
-        inner_t = np.minimum(ts / k, self.traj.duration)
-        q, qd, qdd = self.traj._evaluate(inner_t)
-        return q, qd / k, qdd / (k * k)

@@ -123,6 +123,9 @@ def test_velocity_outside_range_is_refused(ik):
 
 
 def test_node_answers_a_request_with_a_valid_trajectory(ros, client):
+    from trajectory_msgs.msg import JointTrajectoryPoint
+
+    from dexter_common.conversions import seconds_to_duration, trajectory_points
     from dexter_interfaces.msg import MotionRequest, MotionStatus, PlannedTrajectory
     from dexter_testing.client import wait_until
     from dexter_testing.processes import NodeProcess
@@ -145,7 +148,7 @@ def test_node_answers_a_request_with_a_valid_trajectory(ros, client):
         wait_until(lambda: len(trajectories) >= 2, 30, what="the answer to the re-sent request")
         assert trajectories[-1] == msg
         points = msg.trajectory.points
-        times = [p.time_from_start.sec + 1e-9 * p.time_from_start.nanosec for p in points]
+        times = trajectory_points(msg.trajectory).times
         assert np.all(np.diff(times) > 0) and times[-1] == pytest.approx(msg.duration)
         np.testing.assert_allclose(points[0].positions, MODEL.home)
         np.testing.assert_allclose(points[-1].positions, REFERENCE_GOAL)
@@ -157,6 +160,20 @@ def test_node_answers_a_request_with_a_valid_trajectory(ros, client):
         refusal = [s for s in statuses if s.motion_id == 8][-1]
         assert refusal.state == MotionStatus.REJECTED and "J7" in refusal.message
         assert refusal.error_code == MotionStatus.INVALID_GOAL
+        # A request is a re-send only when it is the same in every field: one whose trajectory differs
+        # (the fields a joint move does not use) is planned again.
+        followed = MotionRequest(motion_id=9, type=MotionRequest.TYPE_TRAJECTORY, start_position=MODEL.home.tolist())
+        followed.trajectory.joint_names = list(MODEL.joint_names)
+        followed.trajectory.points = [JointTrajectoryPoint(positions=REFERENCE_GOAL.tolist(),
+                                                           time_from_start=seconds_to_duration(2.0))]
+        for goal in (REFERENCE_GOAL, MODEL.home):
+            followed.trajectory.points[0].positions = goal.tolist()
+            seen = len(trajectories)
+            publisher.publish(followed)
+            wait_until(lambda: len(trajectories) > seen, 30, what="the answer to the followed trajectory")
+            answer = trajectories[-1]
+            assert answer.success and answer.motion_id == 9, answer.message
+            np.testing.assert_allclose(answer.trajectory.points[-1].positions, goal, atol=1e-12)
     finally:
         assert planner.stop() == 0, planner.output()
 

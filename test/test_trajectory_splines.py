@@ -5,25 +5,25 @@ import pytest
 import scipy.interpolate
 
 from dexter_model.trajectory import SampledTrajectory, Trajectory
-from dexter_planner.timing import quintic_min_time, scaled_limits, time_scale_factor
-from dexter_planner.trajectory import Cubic, CubicSpline, Quintic, ScaledTrajectory, Trapezoidal
+from dexter_planner.timing import quintic_min_time, scaled_limits, time_scale_factor, time_scaled
+from dexter_planner.trajectory import CubicSpline, Quintic, Trapezoidal
 from trajectory_cases import assert_derivatives_consistent, assert_within_limits, dense
 
 
 # cubic and spline
 # --------------------------------------------------------------------------
 
-def test_cubic_boundaries():
+def test_a_two_knot_spline_is_the_cubic_with_the_given_end_velocities():
     q0, q1 = np.array([0.0, 1.0]), np.array([1.0, -1.0])
     v0, v1 = np.array([0.5, 0.0]), np.array([-0.2, 0.3])
-    traj = Cubic(q0, q1, 2.0, v0, v1)
+    traj = CubicSpline([0.0, 2.0], [q0, q1], v0, v1)
     q, qd, _ = traj.sample(0.0)
     np.testing.assert_allclose(q, q0, atol=1e-12)
     np.testing.assert_allclose(qd, v0, atol=1e-12)
     q, qd, _ = traj.sample(2.0)
     np.testing.assert_allclose(q, q1, atol=1e-12)
     np.testing.assert_allclose(qd, v1, atol=1e-12)
-    rest = Cubic(q0, q1, 2.0)
+    rest = CubicSpline([0.0, 2.0], [q0, q1])
     np.testing.assert_allclose(rest.sample(2.0)[1], 0.0, atol=1e-12)
     # peak of the rest-to-rest cubic (seed 004 §7.4): 3L/(2T) and 6L/T^2
     _, _, QD, QDD = dense(rest)
@@ -93,27 +93,29 @@ def test_sampled_trajectory_reproduces_smooth_motion():
     np.testing.assert_allclose(dq, traj.sample_many(t)[1], atol=1e-6)
 
 
-def test_scaled_trajectory():
+def test_time_scaling_plays_the_samples_k_times_slower():
     base = Trapezoidal([0.0, 0.0], [1.0, -2.0], 1.0, 2.0)
-    k = 2.5
-    slow = ScaledTrajectory(base, k)
-    assert slow.duration == pytest.approx(k * base.duration)
-    for t in np.linspace(0, base.duration, 9):
-        q, qd, qdd = base.sample(t)
-        qs, qds, qdds = slow.sample(k * t)
-        np.testing.assert_allclose(qs, q, atol=1e-12)
-        np.testing.assert_allclose(qds, qd / k, atol=1e-12)
-        np.testing.assert_allclose(qdds, qdd / k ** 2, atol=1e-12)
-    np.testing.assert_allclose(slow.sample(slow.duration)[0], [1.0, -2.0], atol=1e-12)
+    ts, Q, QD, QDD = dense(base, 401)
+    vmax, amax = np.array([0.4, 0.4]), np.array([2.0, 2.0])
+    k = time_scale_factor(QD, QDD, vmax, amax)
+    assert k == pytest.approx(2.5)  # J1's 1 rad/s against 0.4 rad/s
+    slow_ts, slow_QD, slow_QDD, applied = time_scaled(ts, QD, QDD, vmax, amax)
+    assert applied == k and slow_ts[-1] == pytest.approx(k * base.duration)
+    np.testing.assert_allclose(slow_ts, k * ts, rtol=1e-15)
+    np.testing.assert_allclose(slow_QD, QD / k, rtol=1e-15)
+    np.testing.assert_allclose(slow_QDD, QDD / k ** 2, rtol=1e-15)
+    # Within the limits already: the samples come back as they were.
+    same = time_scaled(ts, QD, QDD, 1.0, 2.0)
+    assert same[3] == 1.0 and all(a is b for a, b in zip(same[:3], (ts, QD, QDD)))
 
 
 def test_time_scaling_makes_limits_hold():
     vmax, amax = np.array([1.0, 0.5, 2.0]), np.array([2.0, 1.0, 1.0])
-    fast = Cubic([0.0, 0.0, 0.0], [2.0, -1.0, 0.5], 0.8)
-    _, _, QD, QDD = dense(fast, 4001)
+    fast = CubicSpline([0.0, 0.8], [[0.0, 0.0, 0.0], [2.0, -1.0, 0.5]])
+    ts, _, QD, QDD = dense(fast, 4001)
     k = time_scale_factor(QD, QDD, vmax, amax)
     assert k > 1.0
-    _, _, QD2, QDD2 = dense(ScaledTrajectory(fast, k), 4001)
+    _, QD2, QDD2, _ = time_scaled(ts, QD, QDD, vmax, amax)
     assert_within_limits(QD2, QDD2, vmax, amax)
     # smallest such k: one limit is met with equality
     ratio = max(np.max(np.abs(QD2) / vmax), np.max(np.abs(QDD2) / amax))
@@ -144,9 +146,8 @@ def test_scaled_limits_stretch_time():
 def all_profiles():
     q0, q1 = np.array([0.1, -0.3]), np.array([1.0, 0.4])
     return [Quintic(q0, q1, 1.0, 2.0), Trapezoidal(q0, q1, 1.0, 2.0),
-            Cubic(q0, q1, 1.7), CubicSpline([0, 1, 2.0], [q0, [0.2, 0.2], q1]),
-            SampledTrajectory([0.0, 1.0], [q0, q1], np.zeros((2, 2))),
-            ScaledTrajectory(Quintic(q0, q1, 1.0, 2.0), 1.5)]
+            CubicSpline([0, 1.7], [q0, q1]), CubicSpline([0, 1, 2.0], [q0, [0.2, 0.2], q1]),
+            SampledTrajectory([0.0, 1.0], [q0, q1], np.zeros((2, 2)))]
 
 
 @pytest.mark.parametrize("traj", all_profiles(), ids=lambda t: type(t).__name__)
@@ -186,16 +187,12 @@ def test_clamping_and_vectorisation(traj):
     (lambda: Trapezoidal([0, 0], [1, 1], [1, 1, 1], 1), r"vmax has 3 values, expected 2"),
     (lambda: Quintic([[0, 0]], [1, 1], 1, 1), r"q0 must be a 1-D array"),
     (lambda: Quintic([], [], 1, 1), r"q0 must not be empty"),
-    (lambda: Cubic([0], [1], 0.0), r"duration must be finite and > 0"),
-    (lambda: Cubic([0], [1], np.nan), r"duration must be finite and > 0"),
-    (lambda: Cubic([0, 0], [1, 1], 1.0, v0=[1, 2, 3]), r"v0 has 3 values, expected 2"),
+    (lambda: CubicSpline([0, 1], [[0, 0], [1, 1]], v0=[1, 2, 3]), r"v0 has 3 values, expected 2"),
     (lambda: CubicSpline([0, 1, 1], [[0], [1], [2]]), r"strictly increasing"),
     (lambda: CubicSpline([0], [[0]]), r"at least 2"),
     (lambda: CubicSpline([0, 1], [[0], [1], [2]]), r"points must have shape \(2, n\)"),
     (lambda: CubicSpline([0, 1], [[0], [np.nan]]), r"points contains non-finite"),
     (lambda: SampledTrajectory([0, 1], [[0], [1]], [[0, 0], [1, 1]]), r"QD must have shape"),
-    (lambda: ScaledTrajectory(Cubic([0], [1], 1.0), 0.0), r"k must be finite and > 0"),
-    (lambda: ScaledTrajectory("x", 2.0), r"traj must be a Trajectory"),
     (lambda: time_scale_factor(np.zeros((3, 2)), np.zeros((3, 1)), 1, 1), r"differs"),
     (lambda: quintic_min_time([1.0], [0.0], [1.0]), r"vmax\[0\] must be > 0"),
 ])
