@@ -23,13 +23,13 @@ semantics of joint_trajectory_controller where they are documented (README,
   ends CANCELED with ``SUCCESSFUL`` and an empty result code, as JTC does.
 """
 
-from builtin_interfaces.msg import Duration
 from control_msgs.action import FollowJointTrajectory
 from rclpy.action import ActionServer, CancelResponse, GoalResponse
 from trajectory_msgs.msg import JointTrajectoryPoint
 
 from dexter_common import topics
-from dexter_common.conversions import float_array, ns_to_stamp, stamp_to_ns, tolerances_to_msg
+from dexter_common.conversions import (POINT_FIELDS, duration_to_seconds, float_array, ns_to_stamp,
+                                       seconds_to_duration, stamp_to_ns, tolerances_to_msg, trajectory_points)
 from dexter_interfaces.msg import MotionRequest, MotionStatus
 from dexter_model.motion_state import ErrorCode
 from dexter_model.trajectory_goal import GoalPoint, JointToleranceSpec, check_trajectory_goal
@@ -41,19 +41,11 @@ PREEMPTED_MESSAGE = "preempted: a newer FollowJointTrajectory goal replaced this
 CANCELED_MESSAGE = "canceled: controlled stop, arm holding"
 
 
-def _seconds(duration):
-    return duration.sec + 1e-9 * duration.nanosec
-
-
-def _duration(seconds):
-    sec, nanosec = divmod(int(round(seconds * 1e9)), 1_000_000_000)
-    return Duration(sec=sec, nanosec=nanosec)
-
-
 def goal_points(trajectory):
     """The points of a JointTrajectory as :class:`GoalPoint` values (no ROS types)."""
-    return [GoalPoint(_seconds(p.time_from_start), tuple(p.positions), tuple(p.velocities), tuple(p.accelerations),
-                      tuple(p.effort)) for p in trajectory.points]
+    points = trajectory_points(trajectory)
+    fields = [[tuple(row.tolist()) for row in getattr(points, name)] for name in POINT_FIELDS]
+    return [GoalPoint(float(t), *values) for t, *values in zip(points.times, *fields)]
 
 
 def tolerance_specs(tolerances):
@@ -69,7 +61,8 @@ def trajectory_request(model, checked):
         ns_to_stamp(checked.start_ns, request.trajectory.header.stamp)
     points = []
     for k, t in enumerate(checked.times):
-        point = JointTrajectoryPoint(positions=float_array(checked.positions[k]), time_from_start=_duration(t))
+        point = JointTrajectoryPoint(positions=float_array(checked.positions[k]),
+                                     time_from_start=seconds_to_duration(t))
         if checked.velocities is not None:
             point.velocities = float_array(checked.velocities[k])
         if checked.accelerations is not None:
@@ -137,7 +130,7 @@ class FollowTrajectoryServer:
             self.model, goal.trajectory.joint_names, goal_points(goal.trajectory), m.position,
             self.epoch_ns + m.stamp_ns, self.start_tolerance, stamp_to_ns(goal.trajectory.header.stamp),
             tolerance_specs(goal.path_tolerance), tolerance_specs(goal.goal_tolerance),
-            _seconds(goal.goal_time_tolerance),
+            duration_to_seconds(goal.goal_time_tolerance),
             len(goal.component_path_tolerance) + len(goal.component_goal_tolerance),
             len(goal.multi_dof_trajectory.joint_names))
 
