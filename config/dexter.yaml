@@ -198,7 +198,7 @@ mount_height_mm: 1200.0
 driver:
   control_rate_hz: 1000.0          # physics step + PID, Hz (up to 3000)
   state_rate_hz: 250.0             # joint_states / ee_pose publish rate, Hz (of sim time)
-  command_timeout_s: 0.02          # sim s past the last reference before holding
+  command_timeout_s: 0.02          # sim s past a motion's last reference until its watchdog trips (it brakes 1-2 states after its newest command)
   tf_rate_hz: 50.0                 # /tf of the link frames, Hz of sim time (state_rate_hz / a whole number)
   trajectory_start_tolerance_deg: 1.0  # FollowJointTrajectory: first point at time 0 this close to the measured state, deg
   velocity_filter_cutoff_hz: 150.0 # encoder velocity low-pass, Hz

@@ -11,7 +11,11 @@ only when it could have come from the controller answering this driver:
 - the first sample of a motion's command lies within ``max_command_jump`` of the measured position
   (the controller aborts a motion whose tracking error passes its path tolerance, 2 deg by default;
   direct servo commands may step, that is what they are for);
-- the servo core accepts it (finite, the right sizes, within the limits).
+- the servo core accepts it (finite, the right sizes, within the limits, of a motion that may still
+  command the arm).
+
+The controller's last command of a motion, its final hold, is applied after the motion's end too, once,
+while the motion lifecycle says it is due (:meth:`~.hardware.lifecycle.MotionLifecycle.final_hold_due`).
 
 Anything else is dropped and counted (``/diagnostics``); a dropped command
 changes nothing: the running motion goes on (and if the genuine commands stop,
@@ -22,9 +26,8 @@ import numpy as np
 
 from dexter_common.conversions import stamp_to_ns
 from dexter_common.drops import DropReason
+from dexter_common.topics import JOINT_COMMAND
 from dexter_interfaces.msg import JointCommand
-
-TOPIC = "joint_command"
 
 
 class CommandGate:
@@ -35,7 +38,7 @@ class CommandGate:
     core : dexter_driver.hardware.core.DriverCore
         The servo core.
     book : dexter_driver.motion.MotionBook
-        The motion the commands must belong to.
+        The motion the commands must belong to; it shares the core's motion lifecycle.
     epoch_ns : int
         Wall-clock offset of the stamps (0 in fast mode), ns.
     drops : dexter_common.drops.DropCounter
@@ -50,8 +53,11 @@ class CommandGate:
 
     def __init__(self, core, book, epoch_ns, drops, allow_direct_commands=False, max_jump=np.radians(5.0),
                  warn=lambda text: None):
+        if book.lifecycle is not core.lifecycle:
+            raise ValueError("the motion book and the servo core must share one motion lifecycle")
         self.core = core
         self.book = book
+        self.lifecycle = core.lifecycle
         self.epoch_ns = int(epoch_ns)
         self.drops = drops
         self.allow_direct_commands = bool(allow_direct_commands)
@@ -62,27 +68,19 @@ class CommandGate:
         self.last_stamp_ns = -1
         #: Stamp of the newest state published, ns (set by the servo loop); no command may be newer.
         self.latest_state_ns = -1
-        #: Motion whose final hold command was applied last (0: none since the servo loop looked).
-        self.final_hold = 0
-        #: Motion whose final hold was applied or given up on last (the servo loop waits for it).
-        self.last_final_hold = 0
 
     def _drop(self, reason, detail=""):
-        self.drops.drop(TOPIC, reason, detail)
+        self.drops.drop(JOINT_COMMAND, reason, detail)
         self.warn(f"joint_command dropped: {reason.value}" + (f" ({detail})" if detail else ""))
 
     def apply(self, msg):
         """Apply one ``joint_command`` message, or drop it; returns True when applied."""
         active = self.book.active_id()
+        hold = msg.mode == JointCommand.MODE_HOLD
         # The controller's last command of a motion (a hold at its end) may come after the motion's
         # final status has been handled, even after the next motion's request (the client answered at
         # that status asks at once): it is still that motion's, and holds until the next one is accepted.
-        # (Only of a motion the driver had accepted, whose commands were not lost: one that ended unanswered
-        # was never the controller's; a hold of a tripped one is stale, from a controller frozen and resumed.)
-        closed, _, accepted = self.book.last_closed()
-        final_hold = (msg.mode == JointCommand.MODE_HOLD and (active == 0 or self.book.has_pending())
-                      and msg.motion_id != 0 and msg.motion_id == closed and accepted
-                      and msg.motion_id not in (self.last_final_hold, self.core.tripped_motion))
+        final_hold = hold and (active == 0 or self.book.has_pending()) and self.lifecycle.final_hold_due(msg.motion_id)
         if not self.book.follows(msg.motion_id) and not final_hold:
             self._drop(self.book.not_followed_reason(msg.motion_id), f"motion {msg.motion_id}, running {active}")
             return False
@@ -104,21 +102,21 @@ class CommandGate:
                 self._drop(DropReason.JUMP, f"J{j} {np.degrees(jump[j]):.1f} deg from the measured position, "
                                             f"limit {np.degrees(self.max_jump):.1f} deg")
                 return False
-        if msg.mode == JointCommand.MODE_HOLD:
-            reason = self.core.hold(np.asarray(msg.position) if len(msg.position) == self.n else None,
-                                    motion_id=msg.motion_id)
+        if hold:
+            refusal = self.core.hold(np.asarray(msg.position) if len(msg.position) == self.n else None,
+                                     motion_id=msg.motion_id)
         else:
-            reason = self.core.command((stamp_ns - self.epoch_ns) * 1e-9, msg.sample_times, msg.position,
-                                       msg.velocity, msg.effort, msg.motion_id)
-        if reason:
-            # The core refuses a motion the driver ended after the book was asked (a stop racing this command).
-            ended = msg.motion_id != 0 and msg.motion_id in (self.core.closed_motion, self.core.tripped_motion)
-            self._drop(DropReason.OLD_MOTION if ended else DropReason.MALFORMED, reason)
+            refusal = self.core.command((stamp_ns - self.epoch_ns) * 1e-9, msg.sample_times, msg.position,
+                                        msg.velocity, msg.effort, msg.motion_id)
+        if refusal is not None:
+            # An old motion's: one the driver ended or whose watchdog tripped after the book was asked (a stop
+            # racing this command).
+            self._drop(DropReason.OLD_MOTION if refusal.old_motion else DropReason.MALFORMED, refusal.text)
             return False
         self.last_stamp_ns = stamp_ns
         if msg.motion_id != 0:
-            if msg.mode == JointCommand.MODE_HOLD:
-                self.final_hold = self.last_final_hold = msg.motion_id
+            if hold:
+                self.lifecycle.final_hold_applied(msg.motion_id)
             else:
                 self.book.accept(msg.motion_id, "accepted by the controller (its first command arrived)")
         return True

@@ -44,7 +44,7 @@ class LoopDiagnostics:
         self._last = (now, steps, cpu)
         elapsed = max(now - last_wall, 1e-9)
         window = max(steps - last_steps, 1)
-        stats, pacer = core.stats, loop.pacer
+        stats, pacer = core.statistics(), loop.pacer
         restarts = supervisor.restarts if supervisor is not None else 0
         status = DiagnosticStatus(level=DiagnosticStatus.OK, name=self.name, message=f"{self.mode} mode",
                                   hardware_id="dexter-sim")

@@ -1,12 +1,14 @@
 """The servo loop thread of the driver: paced physics steps, state publication, lockstep with the controller.
 
-Every control period the loop steps the servo core (physics + PID) and
-writes the encoder reading to the read server's shared memory; every
-``decimation`` steps it takes the waiting ``joint_command`` messages,
-publishes ``joint_states``, ``ee_pose`` (and ``/clock`` in fast mode, ``/tf``
-every few states) and, in
-fast mode during a motion, waits for the command answering that state
-(lockstep), so that the closed loop does not depend on the machine's speed.
+The loop runs the driver's servo cycle (:mod:`dexter_driver.servo_cycle`): every
+control period it steps the servo core (physics + PID) and writes the encoder
+reading to the read server's shared memory; every ``decimation`` steps it takes
+the waiting ``joint_command`` messages, publishes ``joint_states``, ``ee_pose``
+(and ``/clock`` in fast mode, ``/tf`` every few states) and, in fast mode during
+a motion, waits for the command answering that state (lockstep), so that the
+closed loop does not depend on the machine's speed. This module supplies what
+the cycle leaves to the node: the pacing, the publishers, and the waits on the
+wall clock and on ``joint_command``.
 With each state it publishes the simulation's true link state on
 ``ground_truth/joint_states`` and ``ground_truth/ee_pose`` (a simulation
 privilege: the real arm measures only its motor encoders).
@@ -40,9 +42,9 @@ from dexter_common.rcl_wait import EntityWaitSet, take_message
 from dexter_interfaces.msg import JointCommand
 from dexter_model.kernel import FusedKernel
 
-from .lockstep import LockstepRule
 from .pacing import Pacer
 from .raw_states import ClockBytes, JointStateBytes
+from .servo_cycle import Lockstep, ServoCycle
 
 #: Node name of the servo loop's own node (takes joint_command).
 SERVO_NODE_NAME = "dexter_driver_servo"
@@ -52,7 +54,7 @@ LISTENER_REFRESH_STATES = 25
 
 
 class ServoLoop:
-    """Runs the servo core in a thread of its own.
+    """Runs the servo cycle in a thread of its own; also the :class:`~.servo_cycle.Waits` of its lockstep.
 
     Parameters
     ----------
@@ -76,10 +78,10 @@ class ServoLoop:
 
     def __init__(self, node, core, book, gate, settings, epoch_ns, share=None, tf=None):
         self.node, self.core, self.book, self.gate, self.settings = node, core, book, gate, settings
-        self.epoch_ns = int(epoch_ns)
         self.share = share
         self.fast = settings.fast
-        self.decimation = settings.decimation
+        self.cycle = ServoCycle(core, book, gate, settings, epoch_ns)
+        self.decimation = self.cycle.decimation
         self.kinematics = FusedKernel(core.model)  # the state publisher's FK, a few us per call
         self.joint_state_pub = node.create_publisher(JointState, topics.JOINT_STATES, topics.STREAM_DEPTH)
         self.ee_pose_pub = node.create_publisher(PoseStamped, topics.EE_POSE, topics.STREAM_DEPTH)
@@ -106,7 +108,6 @@ class ServoLoop:
         self._command_sub = self._servo_node.create_subscription(JointCommand, topics.JOINT_COMMAND, gate.apply,
                                                                  topics.RELIABLE)
         self._wait_set = EntityWaitSet(node.context, subscriptions=[self._command_sub])
-        self.rule = LockstepRule(book, gate, core)
         self.pacer = Pacer(core.period, fast=self.fast, idle_rtf=settings.fast_idle_rtf,
                            max_catch_up_steps=settings.max_catch_up_steps,
                            steps_per_wakeup=settings.steps_per_wakeup or self.decimation)
@@ -137,23 +138,42 @@ class ServoLoop:
                 self.share.mark_stopped()
 
     def _run(self):
-        core, share = self.core, self.share
+        cycle, share = self.cycle, self.share
         cpu_started = time.thread_time()
         while self._running:
-            self.pacer.pace(core.steps, busy=self._busy_or_closing, wait=self.book.wait_for_change)
-            measurement = core.step()
+            self.pacer.pace(self.core.steps, busy=self._busy_or_closing, wait=self.book.wait_for_change)
+            measurement, state = cycle.step()
             if share is not None:
                 share.write(measurement.time, measurement.values[0])
-            if (core.steps - 1) % self.decimation == 0:
-                self._take_commands()
-                self.publish_state(measurement)
+            if state:
+                self.take()
+                stamp_ns = self.publish_state(measurement)
                 now = time.thread_time()
                 self.cpu_s += now - cpu_started
-                if self.fast:
-                    self._lockstep(measurement)
+                if self.fast and cycle.lockstep(stamp_ns, self) is Lockstep.TIMED_OUT:
+                    self.lockstep_timeouts += 1
+                    self.node.get_logger().warning(
+                        f"no joint_command answered the state at t = {measurement.stamp_ns * 1e-9:.3f} s within "
+                        f"lockstep_timeout ({self.settings.lockstep_timeout:g} s of wall time; newest applied stamp "
+                        f"{self.gate.last_stamp_ns} ns, motion {self.book.active_id()}): stepped past it")
                 cpu_started = time.thread_time()
 
-    def _take_commands(self):
+    # --- the waits of the cycle's lockstep (servo_cycle.Waits) ------------------------
+
+    @staticmethod
+    def now():
+        """Wall seconds (monotonic): the lockstep's timeouts are wall-clock budgets."""
+        return time.monotonic()
+
+    def for_book(self, seconds):
+        """Block until the motion book changes or ``seconds`` pass."""
+        self.book.wait_for_change(seconds)
+
+    def for_command(self, seconds):
+        """Block until a joint_command is ready to take or ``seconds`` pass."""
+        self._wait_set.wait(seconds * 1e9)
+
+    def take(self):
         """Apply every joint_command that arrived since the last look (a cheap take, no wait)."""
         while True:
             msg = take_message(self._command_sub)
@@ -164,50 +184,14 @@ class ServoLoop:
     def _busy_or_closing(self):
         return self.book.busy() or not self._running
 
-    def _lockstep(self, m):
-        """Fast mode: wait for the planner's answer, then for the command answering state ``m``."""
-        give_up = time.monotonic() + 2.0 * self.settings.response_timeout
-        while self._running and self.book.has_pending() and time.monotonic() < give_up:
-            self.book.wait_for_change(0.01)
-            self._take_commands()
-        wanted = self.epoch_ns + m.stamp_ns
-        if not self.rule.owed(wanted):
-            return  # no motion, one that starts after this state, or one whose commands are lost (it brakes)
-        deadline = time.monotonic() + self.settings.lockstep_timeout
-        while self._running and self.gate.last_stamp_ns < wanted and self.rule.commanded():
-            remaining = deadline - time.monotonic()
-            if remaining <= 0.0:
-                self.lockstep_timeouts += 1
-                self.gate.last_final_hold = self.book.last_closed_id()  # lost: do not wait for it again
-                self.node.get_logger().warning(
-                    f"no joint_command answered the state at t = {m.stamp_ns * 1e-9:.3f} s within lockstep_timeout "
-                    f"({self.settings.lockstep_timeout:g} s of wall time; newest applied stamp "
-                    f"{self.gate.last_stamp_ns} ns, motion {self.book.active_id()}): stepped past it")
-                break
-            self._wait_set.wait(min(remaining, 0.01) * 1e9)
-            self._take_commands()
-        self._wait_for_end()
-
-    def _wait_for_end(self):
-        """After the controller's final hold, wait for the motion's end before stepping on.
-
-        The end is handled by the executor thread (the final status); waiting for it here makes the
-        simulation go idle (and, with ``fast_idle_rtf:=0``, pause) at the step after that hold,
-        fixed by sim time alone, not at whatever step the status happens to be handled.
-        """
-        ended, self.gate.final_hold = self.gate.final_hold, 0
-        give_up = time.monotonic() + 2.0 * self.settings.response_timeout
-        while ended and self._running and self.book.active_id() == ended and time.monotonic() < give_up:
-            self.book.wait_for_change(0.01)
-
     def publish_state(self, m):
-        """Publish the state of measurement ``m`` (joint_states, ee_pose, /clock in fast mode)."""
+        """Publish the state of measurement ``m`` (joint_states, ee_pose, /clock in fast mode); returns its
+        stamp, ns."""
+        stamp_ns = self.cycle.published(m)
         if not self.node.context.ok():
             self._running = False  # shutting down: the publishers are gone
-            return
-        stamp_ns = self.epoch_ns + m.stamp_ns
+            return stamp_ns
         stamp = ns_to_stamp(stamp_ns, self._stamp)
-        self.gate.latest_state_ns = stamp_ns
         position, velocity, effort = m.values
         self.joint_state_pub.publish(self._state_bytes.pack(stamp.sec, stamp.nanosec, position, velocity, effort))
         if self.clock_pub is not None:
@@ -225,6 +209,7 @@ class ServoLoop:
             self._publish_truth(m, stamp, listened)
         if listened["tf"]:
             self.tf.maybe_publish(stamp, position)
+        return stamp_ns
 
     def _listeners(self):
         """Which optional streams have a subscriber now (matched publishers' subscription counts)."""

@@ -32,8 +32,11 @@ class DriverSettings(SettingsBase):
                                      config_key="driver.control_rate_hz", low=100.0, high=3000.0)
     state_rate_hz: float = setting("joint_states / ee_pose publish rate, Hz of simulated time",
                                    config_key="driver.state_rate_hz", low=1.0, high=1000.0)
-    command_timeout: float = setting("s of simulated time past the last joint_command sample before the arm holds",
-                                     config_key="driver.command_timeout_s", low=0.001, high=10.0)
+    command_timeout: float = setting(
+        "s of simulated time past the last sample of a motion's newest joint_command before its watchdog trips and "
+        "the motion fails with lost commands (the arm brakes along its path before: from one state period after "
+        "that command's stamp in fast mode, two in realtime mode, when no newer command has come)",
+        config_key="driver.command_timeout_s", low=0.001, high=10.0)
     transmission: str = setting(
         "cable: the Dexter's elastic, coupled transmissions with motor-side encoders (the driver reports the "
         "decoupled encoders; the true links go to ground_truth/*); rigid: an ideal arm whose encoders read the links",
@@ -96,6 +99,12 @@ class DriverSettings(SettingsBase):
         """
         periods = 1 if self.fast else 2
         return periods * self.decimation / self.control_rate_hz + 0.5 / self.control_rate_hz
+
+    def core_options(self):
+        """The keywords of :class:`~dexter_driver.hardware.core.DriverCore` these settings fix."""
+        return dict(control_rate_hz=self.control_rate_hz, command_timeout=self.command_timeout, payload=self.payload,
+                    gravity_compensation=self.gravity_compensation, gui=self.gui, brake_after=self.brake_after,
+                    transmission=self.transmission)
 
     @property
     def decimation(self):

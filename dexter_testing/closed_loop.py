@@ -281,7 +281,7 @@ def run_tracker(core, tracker, max_steps=20000, decimation=4):
                 else:
                     reason = core.command(m.time, command.sample_times, command.position.ravel(),
                                           command.velocity.ravel(), command.effort.ravel())
-                    assert reason == "", reason
+                    assert reason is None, reason
             if status is not None and status.state.terminal:
                 return status
         core.step()

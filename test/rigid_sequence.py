@@ -44,7 +44,7 @@ def _commands(core, q0, v, periods, digest, motion_id):
         ref = q0 + v * s[:, None] * s[:, None]
         vel = 2.0 * v * s[:, None]
         effort = np.array([core.sim.gravity_torque(q) for q in ref])
-        assert core.command(t, OFFSETS, ref.ravel(), vel.ravel(), effort.ravel(), motion_id=motion_id) == ""
+        assert core.command(t, OFFSETS, ref.ravel(), vel.ravel(), effort.ravel(), motion_id=motion_id) is None
         for _ in range(4):
             _record(core.step(), digest)
 
@@ -70,7 +70,7 @@ def run_sequence(make_core):
         core.stop()
         for _ in range(500):
             _record(core.step(), digest)
-        assert core.hold(model.home) == ""
+        assert core.hold(model.home) is None
         for _ in range(800):
             _record(core.step(), digest)
         return digest.hexdigest(), core.steps

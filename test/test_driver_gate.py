@@ -7,6 +7,7 @@ from builtin_interfaces.msg import Time
 from dexter_common.drops import DropCounter, DropReason
 from dexter_driver.command_gate import CommandGate
 from dexter_driver.hardware.core import DriverCore
+from dexter_driver.hardware.lifecycle import RefusalKind
 from dexter_driver.motion import MotionBook
 from dexter_interfaces.msg import JointCommand, MotionRequest, MotionStatus
 from dexter_model import RobotModel
@@ -18,7 +19,7 @@ N = MODEL.n
 @pytest.fixture
 def gate():
     core = DriverCore(MODEL)
-    book = MotionBook()
+    book = MotionBook(core.lifecycle)
     record = book.open(MotionRequest.TYPE_JOINT, True, 1e9)
     record.request = MotionRequest(motion_id=record.motion_id)
     drops = DropCounter()
@@ -87,7 +88,7 @@ def test_the_final_hold_of_the_motion_just_ended_is_applied_once(gate):
     assert g.apply(command(motion, 4_000_000, q))
     book.update(MotionStatus(motion_id=motion, state=MotionStatus.SUCCEEDED, stamp=Time(sec=0, nanosec=4_000_000)))
     hold = command(motion, 8_000_000, q, mode=JointCommand.MODE_HOLD)
-    assert g.apply(hold) and g.final_hold == motion
+    assert g.apply(hold) and core.lifecycle.take_applied_final_hold() == motion
     g.latest_state_ns = 12_000_000
     assert not g.apply(command(motion, 12_000_000, q, mode=JointCommand.MODE_HOLD))
     assert drops.count(reason=DropReason.OLD_MOTION) == 1
@@ -101,8 +102,8 @@ def test_a_command_checked_just_before_a_stop_cannot_take_the_arm_over_again(gat
     assert g.apply(command(motion, 4_000_000, q))
     core.stop(ends=motion)
     reason = core.command(0.008, [0.0, 0.004], np.tile(q, 2), np.zeros(2 * N), np.zeros(2 * N), motion)
-    assert "after the motion was ended" in reason
-    assert "after the motion was ended" in core.hold(q, motion_id=motion)
+    assert reason.kind is RefusalKind.ENDED and "after the motion was ended" in reason.text
+    assert "after the motion was ended" in core.hold(q, motion_id=motion).text
     core.step()
     assert core.tracking and core.measurement().position.tolist() == q.tolist()  # the stop ramp runs
     book.stop("test")
@@ -139,7 +140,7 @@ def test_the_final_hold_is_applied_after_the_next_motions_request_until_that_mot
     book.update(MotionStatus(motion_id=motion, state=MotionStatus.SUCCEEDED, stamp=Time(sec=0, nanosec=4_000_000)))
     following = book.open(MotionRequest.TYPE_JOINT, True, 1e9).motion_id
     assert g.apply(command(motion, 8_000_000, q, mode=JointCommand.MODE_HOLD))
-    assert g.last_final_hold == motion
+    assert core.lifecycle.take_applied_final_hold() == motion and not core.lifecycle.final_hold_owed()
     g.latest_state_ns = 16_000_000
     assert g.apply(command(following, 12_000_000, q)) and not book.has_pending()
     late = command(motion - 1, 16_000_000, q, mode=JointCommand.MODE_HOLD)
@@ -154,8 +155,18 @@ def test_a_hold_of_a_motion_whose_watchdog_tripped_is_stale(gate):
     assert g.apply(command(motion, 4_000_000, q))
     for _ in range(100):  # the command's 36 ms horizon and the 20 ms timeout pass: the watchdog trips
         core.step()
-    assert core.tripped_motion == motion
+    assert core.lifecycle.commands_lost(motion)
     book.update(MotionStatus(motion_id=motion, state=MotionStatus.ABORTED, stamp=Time(sec=0, nanosec=4_000_000)))
-    assert "after its watchdog tripped (stale)" in core.hold(q, motion_id=motion)
+    refusal = core.hold(q, motion_id=motion)
+    assert refusal.kind is RefusalKind.TRIPPED and "after its watchdog tripped (stale)" in refusal.text
     assert not g.apply(command(motion, 8_000_000, q, mode=JointCommand.MODE_HOLD))
     assert drops.count(reason=DropReason.OLD_MOTION) == 1
+
+
+def test_the_gate_and_the_core_must_share_the_motion_lifecycle():
+    core = DriverCore(MODEL)
+    try:
+        with pytest.raises(ValueError, match="share one motion lifecycle"):
+            CommandGate(core, MotionBook(), 0, DropCounter())
+    finally:
+        core.close()

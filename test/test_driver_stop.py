@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from dexter_driver.hardware.core import DriverCore
+from dexter_driver.hardware.lifecycle import RefusalKind
 from dexter_driver.hardware.reference import ramp_profile, stop_duration, stop_ramp
 from dexter_model import RobotModel
 from dexter_model.kernel import FusedKernel
@@ -50,7 +51,7 @@ def run_commands(core, q0, v, periods, offsets=PERIOD * np.arange(10)):
         ref = q0 + v * displacement[:, None]
         vel = v * speed[:, None]
         effort = np.array([core.sim.gravity_torque(q) for q in ref])
-        assert core.command(t, offsets, ref.ravel(), vel.ravel(), effort.ravel(), motion_id=7) == ""
+        assert core.command(t, offsets, ref.ravel(), vel.ravel(), effort.ravel(), motion_id=7) is None
         for _ in range(4):
             core.step()
 
@@ -110,8 +111,8 @@ def test_commands_of_a_tripped_motion_are_refused_and_a_new_motion_runs(model, t
         offsets = PERIOD * np.arange(10)
         stale = np.tile(core.measurement().position, (10, 1))
         reason = core.command(core.time, offsets, stale.ravel(), np.zeros(80), np.zeros(80), motion_id=7)
-        assert "after its watchdog tripped" in reason
-        assert core.command(core.time, offsets, stale.ravel(), np.zeros(80), np.zeros(80), motion_id=8) == ""
+        assert reason.kind is RefusalKind.TRIPPED and "after its watchdog tripped" in reason.text
+        assert core.command(core.time, offsets, stale.ravel(), np.zeros(80), np.zeros(80), motion_id=8) is None
         core.step()
         assert core.tracking and not core.braking
     finally:
@@ -157,7 +158,7 @@ def test_a_command_applied_after_its_brake_time_stops_where_it_was_due_to(model,
         ramp[:, 0] += 0.4 * times
         velocity = np.zeros_like(ramp)
         velocity[:, 0] = 0.4
-        assert core.command(core.time - late, times, ramp.ravel(), velocity.ravel(), np.zeros(ramp.size)) == ""
+        assert core.command(core.time - late, times, ramp.ravel(), velocity.ravel(), np.zeros(ramp.size)) is None
         for _ in range(1500):
             core.step()
         assert core.watchdog_tripped and not core.tracking

@@ -4,6 +4,7 @@ import numpy as np
 import pytest
 
 from dexter_driver.hardware.core import DriverCore
+from dexter_driver.hardware.lifecycle import RefusalKind
 from dexter_driver.hardware.encoder import Encoders
 from dexter_driver.pacing import Pacer
 from dexter_driver.hardware.pid import JointPid, PidGains, StandstillBoost
@@ -57,7 +58,7 @@ def step_response(model, joint, payload=False, seconds=1.0, transmission="cable"
         start = core.measurement().position[joint]
         target = core.measurement().position.copy()
         target[joint] += np.radians(5.0)
-        assert core.hold(target) == ""
+        assert core.hold(target) is None
         trace = []
         for _ in range(int(seconds * core.rate)):
             core.step()
@@ -154,7 +155,7 @@ def test_refused_command_leaves_the_arm_holding(model):
         target = before.copy()
         target[2] = np.radians(200.0)
         reason = core.command(core.time, [0.0], target, np.zeros(8), np.zeros(8))
-        assert "outside the joint limits" in reason
+        assert reason.kind is RefusalKind.INVALID and "outside the joint limits" in reason.text
         for _ in range(200):
             core.step()
         assert np.abs(np.degrees(core.measurement().position - before)).max() < 0.01
@@ -275,7 +276,7 @@ def test_a_command_stall_shorter_than_the_horizon_is_ridden_through(model):
             vel = np.zeros_like(ramp)
             vel[:, 3] = 0.2
             if period not in skipped:
-                assert core.command(t, offsets, ramp.ravel(), vel.ravel(), np.zeros(ramp.size)) == ""
+                assert core.command(t, offsets, ramp.ravel(), vel.ravel(), np.zeros(ramp.size)) is None
             for _ in range(4):
                 core.step()
         assert core.stats.watchdog_trips == 0 and core.tracking

@@ -22,9 +22,11 @@ Two transmissions (:class:`Transmission`), chosen once at construction:
 Either way a :class:`Measurement` holds what the real driver could know (the
 encoder values) and, apart, the true link state of the simulation (ground
 truth, which the real arm cannot measure).
-"""
 
-import threading
+How each motion ended (and so which of its commands the core still takes) is
+the :class:`~.lifecycle.MotionLifecycle`'s, shared with the motion book; its
+lock is the core's hand-over lock.
+"""
 
 import numpy as np
 
@@ -32,10 +34,11 @@ from dexter_model import transmission_statics
 
 from .encoder import Encoders
 from .friction_compensation import MotorFrictionCompensation
+from .lifecycle import MotionLifecycle, Refusal, RefusalKind
 from .measurement import Measurement
 from .pid import JointPid, PidGains, StandstillBoost
 from .reference import Horizon, stop_ramp, validate_horizon
-from .requests import Hold, LoopStatistics, Stop, Track
+from .requests import Hold, RequestSlot, Stop, Track
 from .servo_kernel import decoupling
 from .sim import ArmSimulation
 from .transmission import Transmission, TransmissionModel, stop_taper_s
@@ -68,10 +71,13 @@ class DriverCore:
         ``cable`` (the Dexter, default) or ``rigid`` (an ideal arm). The cable arm's servo uses the
         motor-side gains of ``transmission.pid`` (and ``transmission.payload_gain_scale``), the rigid
         arm those of ``driver.pid``.
+    lifecycle : MotionLifecycle, optional
+        How the motions ended, shared with the motion book (default: a record of the core's own).
     """
 
     def __init__(self, model, control_rate_hz=1000.0, command_timeout=0.02, payload=False,
-                 gravity_compensation=False, gui=False, brake_after=None, transmission=Transmission.CABLE):
+                 gravity_compensation=False, gui=False, brake_after=None, transmission=Transmission.CABLE,
+                 lifecycle=None):
         try:
             self.transmission = Transmission(transmission)
         except ValueError:
@@ -95,10 +101,9 @@ class DriverCore:
         gains = PidGains.from_config(servo["pid"], model.joint_names, model.limits.effort)
         if payload:
             gains = gains.scaled(servo["payload_gain_scale"])
-        # Branch once: the rigid arm keeps its own step; the cable arm has the model of its transmissions.
+        # None on the rigid arm; the cable arm has the model of its transmissions.
         self.drive = TransmissionModel.from_config(model.config, self.period) if cable else None
         if cable:
-            self.step = self._step_cable
             self._decouple = decoupling(self.drive.coupling)
             self.friction_compensation = MotorFrictionCompensation.from_config(
                 servo["friction_compensation"], self.drive.params.reflected_coulomb, self.encoders.rad_per_count,
@@ -109,10 +114,12 @@ class DriverCore:
         self.stop_taper = stop_taper_s(model.config, self.transmission)
         self._effort_limit = gains.effort_limit.tolist()
         self.lower, self.upper = model.limits.lower, model.limits.upper
-        self.stats = LoopStatistics()
-        self._lock = threading.Lock()
+        self.lifecycle = MotionLifecycle() if lifecycle is None else lifecycle
+        self._slot = RequestSlot(self.lifecycle)
+        #: Watchdog trips and refused commands (:meth:`statistics` reads them from another thread).
+        self.stats = self._slot.stats
+        self._lock = self._slot.lock
         self._steps = 0
-        self._pending = None
         self._horizon = None
         self._hold = None
         self._last_effort = [0.0] * self.n
@@ -120,10 +127,8 @@ class DriverCore:
         # The newest command of a motion: when to brake without a newer one, when the watchdog trips.
         self._brake_at = None
         self._commanded_until = None
+        #: The motion whose command the reference follows (or followed last).
         self._command_motion = 0
-        self._tripped_motion = 0
-        self._closed_motion = 0  # ended by a stop or a hold of the driver's: its commands are refused
-        self._ended_motion = 0
         self.braking = False
         self._zeros = [0.0] * self.n
         self.reset(model.home)
@@ -135,7 +140,7 @@ class DriverCore:
         at ``q`` on unstretched cables, from where they sag once the servo runs (the rigid arm ignores it).
         """
         q = np.asarray(q, dtype=float)
-        self._pending = None
+        self._slot.take()
         self._forget_commands()
         self._last_effort = self._zeros
         if self.drive is None:
@@ -190,7 +195,7 @@ class DriverCore:
     # --- commands (any thread) ------------------------------------------------
 
     def command(self, stamp, sample_times, position, velocity, effort, motion_id=0):
-        """Submit a reference horizon; returns "" when accepted, else the reason for refusal.
+        """Submit a reference horizon; returns None when accepted, else the :class:`~.lifecycle.Refusal`.
 
         Parameters
         ----------
@@ -211,34 +216,11 @@ class DriverCore:
         reason = validate_horizon(times, position, velocity, effort, self.lower, self.upper,
                                   self.model.limits.effort)
         if reason:
-            with self._lock:
-                return self._refuse(reason)
+            return self._slot.refuse(Refusal(RefusalKind.INVALID, reason))
         count = times.size
         horizon = Horizon(times, position.reshape(count, self.n), velocity.reshape(count, self.n),
                           effort.reshape(count, self.n), motion_id, stamp=float(stamp))
-        with self._lock:  # checked with the slot taken: a stop of this motion is either after or refuses it
-            reason = self._ended_refusal("command", motion_id)
-            if reason:
-                return reason
-            self._pending = Track(horizon)
-        return ""
-
-    def _refuse(self, reason):
-        """Count a refused command (the lock held); returns ``reason``."""
-        self.stats.refused_commands += 1
-        self.stats.last_refusal = reason
-        return reason
-
-    def _ended_refusal(self, kind, motion_id):
-        """Refuse a ``kind`` ("command", "hold") of a motion the driver ended or whose watchdog tripped
-        (the lock held); returns the reason, "" when the motion may still command the arm."""
-        if not motion_id:
-            return ""
-        if motion_id == self._tripped_motion:
-            return self._refuse(f"{kind} of motion {motion_id} after its watchdog tripped (stale)")
-        if motion_id == self._closed_motion:
-            return self._refuse(f"{kind} of motion {motion_id} after the motion was ended")
-        return ""
+        return self._slot.put(Track(horizon), motion_id)
 
     def hold(self, position=None, motion_id=0, ends=0):
         """Hold ``position`` (rad, validated against the limits) or, by default, the measured position.
@@ -246,30 +228,16 @@ class DriverCore:
         ``motion_id``: the motion whose command this is (refused once that motion was ended by
         :meth:`stop` or another hold, or its watchdog tripped); ``ends``: the motion this hold ends
         (see :meth:`stop`).
-        Returns "" when accepted, else the reason for refusal.
+        Returns None when accepted, else the :class:`~.lifecycle.Refusal`.
         """
         if position is not None:
             position = np.asarray(position, dtype=float)
             reason = validate_horizon(np.zeros(1), position, np.zeros(self.n), np.zeros(self.n), self.lower,
                                       self.upper, self.model.limits.effort)
             if reason:
-                return reason
+                return Refusal(RefusalKind.INVALID, reason)
             position = tuple(position.tolist())
-        with self._lock:
-            reason = self._ended_refusal("hold", int(motion_id))
-            if reason:
-                return reason
-            self._pending = Hold(position)
-            self._closed_motion = int(ends) or self._closed_motion
-        return ""
-
-    def motion_ended(self, motion_id):
-        """Motion ``motion_id`` ended as planned: no more commands are due for it (no brake, no watchdog).
-
-        The reference is left as it is: the controller's last command (a hold at the goal) is what
-        the arm holds, applied at the step its stamp fixes, whenever this call comes.
-        """
-        self._ended_motion = int(motion_id)
+        return self._slot.put(Hold(position), int(motion_id), ends)
 
     def stop(self, ends=0):
         """Controlled stop: decelerate every joint at its acceleration limit, then hold.
@@ -277,24 +245,16 @@ class DriverCore:
         ``ends``: the motion this stop ends (0: none). Its commands still on their way are refused from
         now on: one checked against the motion book just before the stop must not take the arm over again.
         """
-        with self._lock:
-            self._pending = Stop()
-            self._closed_motion = int(ends) or self._closed_motion
+        self._slot.put(Stop(), ends=ends)
 
     def measurement(self):
         """The latest measurement (a consistent snapshot, safe from any thread)."""
         with self._lock:
             return self._measurement
 
-    @property
-    def tripped_motion(self):
-        """The motion whose watchdog tripped last (0: none); its commands are refused."""
-        return self._tripped_motion
-
-    @property
-    def closed_motion(self):
-        """The motion the driver ended last by :meth:`stop` or :meth:`hold` (0: none); its commands are refused."""
-        return self._closed_motion
+    def statistics(self):
+        """A copy of :attr:`stats` (a consistent snapshot, safe from any thread)."""
+        return self._slot.statistics()
 
     @property
     def tracking(self):
@@ -304,9 +264,7 @@ class DriverCore:
     # --- servo loop (loop thread only) ---------------------------------------
 
     def _take_pending(self, q_meas):
-        with self._lock:
-            pending, self._pending = self._pending, None
-        match pending:
+        match self._slot.take():
             case None:
                 return
             case Track(horizon):
@@ -375,34 +333,27 @@ class DriverCore:
     def step(self):
         """Run one control period; returns the measurement taken at its start.
 
-        The values travel as lists of floats from the encoders to the torques:
-        on eight joints that is several times cheaper than numpy. This is the
-        rigid arm's step; the cable arm's instance runs :meth:`_step_cable`.
+        The values travel as lists of floats from the encoders to the torques: on eight joints that is
+        several times cheaper than numpy. The cable arm (see the module) reads its motor encoders and
+        decouples them, adds the motor friction compensation and drives the links through its
+        transmissions; the rigid arm reads the links and torques them directly.
         """
-        t = self.time
-        q_true, qd_true = self.sim.link_state()
-        q_meas, qd_meas = self.encoders.read(q_true)
-        reference, reference_velocity, feedforward = self._reference(t, q_meas)
-        torque = self.pid.update(reference, reference_velocity, q_meas, qd_meas, feedforward)
-        self.sim.step(torque)
-        measurement = Measurement(t, self.stamp_ns(), q_meas, qd_meas, torque, (q_true, qd_true))
-        with self._lock:
-            self._measurement = measurement
-        self._steps += 1
-        return measurement
-
-    def _step_cable(self):
-        """One control period of the cable arm (see the module): motor encoders, PID, transmissions, links."""
         t = self.time
         drive = self.drive
         q_true, qd_true = self.sim.link_state()
-        phi, phid = self.encoders.read(drive.phi)
-        q_meas, qd_meas = self._decouple(phi), self._decouple(phid)
+        if drive is None:
+            q_meas, qd_meas = self.encoders.read(q_true)
+        else:
+            phi, phid = self.encoders.read(drive.phi)
+            q_meas, qd_meas = self._decouple(phi), self._decouple(phid)
         reference, reference_velocity, feedforward = self._reference(t, q_meas)
         torque = self.pid.update(reference, reference_velocity, q_meas, qd_meas, feedforward)
-        if self.friction_compensation.active:
-            torque = self.friction_compensation.added_to(torque, reference, phi, self._effort_limit)
-        self.sim.step(drive.step(torque, q_true, qd_true))
+        if drive is None:
+            self.sim.step(torque)
+        else:
+            if self.friction_compensation.active:
+                torque = self.friction_compensation.added_to(torque, reference, phi, self._effort_limit)
+            self.sim.step(drive.step(torque, q_true, qd_true))
         measurement = Measurement(t, self.stamp_ns(), q_meas, qd_meas, torque, (q_true, qd_true))
         with self._lock:
             self._measurement = measurement
@@ -412,9 +363,12 @@ class DriverCore:
     def _reference(self, t, q_meas):
         """Reference position, velocity and feed-forward (lists; rad, rad/s, N m) at ``t``, after the
         pending request, the end of a stop ramp, a brake for lost commands and the watchdog."""
-        if self._pending is not None:  # unlocked peek: a new command is at worst seen one step later
+        if self._slot.pending is not None:  # unlocked peek: a new command is at worst seen one step later
             self._take_pending(q_meas)
-        if self._ended_motion and self._ended_motion == self._command_motion and not self.braking:
+        if self._commanded_until is not None and not self.braking \
+                and self.lifecycle.ended_as_planned(self._command_motion):
+            # The motion ended as planned: the reference is left as it is (the controller's final hold is
+            # what the arm holds, applied at the step its stamp fixes, whenever the end was booked).
             self._forget_commands()
         horizon = self._horizon
         if horizon is not None:
@@ -437,9 +391,8 @@ class DriverCore:
 
     def _trip(self):
         """The motion's command stream stopped: count it; the controlled stop runs on, then the arm holds."""
-        self.stats.watchdog_trips += 1
+        self._slot.trip(self._command_motion)
         self.watchdog_tripped = True
-        self._tripped_motion = self._command_motion
         self._commanded_until = None
 
     def close(self):
