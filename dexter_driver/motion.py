@@ -22,6 +22,8 @@ from rclpy.task import Future
 from dexter_common.drops import DropReason
 from dexter_model.motion_state import ErrorCode, MotionState
 
+from .hardware.lifecycle import MotionLifecycle
+
 PENDING = MotionState.PENDING
 
 
@@ -47,13 +49,19 @@ class MotionRecord:
 
 
 class MotionBook:
-    """Thread-safe record of the pending or active motion."""
+    """Thread-safe record of the pending or active motion.
 
-    def __init__(self):
+    Parameters
+    ----------
+    lifecycle : dexter_driver.hardware.lifecycle.MotionLifecycle, optional
+        Where each motion's end is booked, shared with the servo core (default: a record of the book's own).
+    """
+
+    def __init__(self, lifecycle=None):
         self._cv = threading.Condition()
         self._next_id = 1
         self._current = None
-        self._last_closed = (0, None, False)
+        self.lifecycle = MotionLifecycle() if lifecycle is None else lifecycle
         self._open_listeners = []
 
     def on_open(self, callback):
@@ -86,23 +94,11 @@ class MotionBook:
         with self._cv:
             return self._current.motion_id if self._current is not None else 0
 
-    def last_closed_id(self):
-        """Id of the motion that ended last (0 before any)."""
-        with self._cv:
-            return self._last_closed[0]
-
-    def last_closed(self):
-        """``(motion_id, state, accepted)`` of the motion that ended last (``(0, None, False)`` before any);
-        ``accepted``: it had been accepted (a controller commanded it) before it ended."""
-        with self._cv:
-            return self._last_closed
-
     def not_followed_reason(self, motion_id):
         """Why a message of ``motion_id``, a motion that does not drive the arm, is dropped: ``OLD_MOTION`` for
         the motion that ended last (its sender's messages in flight at its end), ``NOT_THE_RUNNING_MOTION``
         for any other."""
-        with self._cv:
-            old = motion_id != 0 and motion_id == self._last_closed[0]
+        old = motion_id != 0 and motion_id == self.lifecycle.last_closed().motion_id
         return DropReason.OLD_MOTION if old else DropReason.NOT_THE_RUNNING_MOTION
 
     def current(self):
@@ -191,7 +187,7 @@ class MotionBook:
             record.finished.set_result(state)
         if self._current is record:
             self._current = None
-            self._last_closed = (record.motion_id, state, accepted)
+            self.lifecycle.closed(record.motion_id, state, accepted)
         self._cv.notify_all()
 
     def update(self, status):

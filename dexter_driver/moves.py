@@ -177,7 +177,9 @@ class MoveRunner:
         return None
 
     def on_status(self, msg):
-        """A ``motion_status`` message: update the book; a motion that ended makes the core finish or hold."""
+        """A ``motion_status`` message: update the book (which books a motion's end in the motion lifecycle: one
+        that succeeded or aborted is owed no more commands, its final hold aside); a preempted one makes the core
+        hold."""
         dropped = self._plausible(msg)
         if dropped is not None:
             self.drops.drop(topics.MOTION_STATUS, *dropped)
@@ -186,13 +188,9 @@ class MoveRunner:
         if listener is not None:
             listener(msg)
         record = self.book.update(msg)
-        if record is None or not record.state.terminal:
-            return
-        if record.state in (MotionState.SUCCEEDED, MotionState.ABORTED):
-            # The controller's final command holds the arm (at the goal, or where it is on an abort);
-            # should it be lost, the core brakes to a stop once commands are overdue.
-            self.core.motion_ended(record.motion_id)
-        elif record.state == MotionState.PREEMPTED:
+        # A motion that succeeded or aborted: the controller's final command holds the arm (at the goal, or where
+        # it is on an abort); should it be lost, the core brakes to a stop once commands are overdue.
+        if record is not None and record.state == MotionState.PREEMPTED:
             self.core.hold()
 
     def stop(self, message="stopped by the stop service; arm holding", motion_id=None):
@@ -230,5 +228,5 @@ class MoveRunner:
             self.request_pub.publish(again)
         # Lost commands: the core is already braking to a stop along the path; holding the measured
         # position instead would be an abrupt stop with a rebound.
-        if self.book.expire(now, self.core.stats.watchdog_trips, self.response_timeout) == ErrorCode.NO_RESPONSE:
-            self.core.hold(ends=self.book.last_closed_id())
+        if self.book.expire(now, self.core.statistics().watchdog_trips, self.response_timeout) == ErrorCode.NO_RESPONSE:
+            self.core.hold(ends=self.book.lifecycle.last_closed().motion_id)

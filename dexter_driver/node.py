@@ -4,8 +4,9 @@ Threads: the servo loop (:mod:`dexter_driver.servo_loop`) runs in its own
 thread (physics + PID every control period, state publication at
 ``state_rate_hz`` of sim time); the executor thread serves the move
 services, ``stop`` and the subscriptions. They share only the servo core
-(lock-protected hand-over) and the motion book, so service handling never
-blocks the loop.
+(lock-protected hand-over), the motion book and the motion lifecycle both
+consult (:mod:`dexter_driver.hardware.lifecycle`, under the core's lock), so
+service handling never blocks the loop.
 
 ``read_arm_q`` and ``read_arm_c`` are answered by a helper process
 (:mod:`dexter_driver.read_server`, supervised by
@@ -64,14 +65,12 @@ class DriverNode(Node):
         self.model = RobotModel.from_yaml(self.config_name)
         p = declare_all(self, DriverSettings, self.model.config)
         self.p = p
-        self.core = DriverCore(self.model, control_rate_hz=p.control_rate_hz, command_timeout=p.command_timeout,
-                               payload=p.payload, gravity_compensation=p.gravity_compensation, gui=p.gui,
-                               brake_after=p.brake_after, transmission=p.transmission)
+        self.core = DriverCore(self.model, **p.core_options())
         urdf = build_urdf(self.model, payload=p.payload)
         self.declare_parameter("robot_description", urdf)
         # Realtime stamps look like wall time; fast-mode stamps are sim time from 0 (published on /clock).
         self.epoch_ns = 0 if p.fast else time.time_ns()
-        self.book = MotionBook()
+        self.book = MotionBook(self.core.lifecycle)
         self.drops = DropCounter()
         self.moves = MoveRunner(self, self.core, self.book, p.response_timeout, self.epoch_ns, self.drops)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, topics.STREAM_DEPTH)
