@@ -89,6 +89,12 @@ class PublisherWatch:
     last one. The number of matched publishers can: a state that arrives while one more publisher is
     matched than at the previous state, or after the count fell (the old driver's writer gone), comes
     from a writer that was not there before.
+
+    A state that arrives proves a matched writer, whatever the count says: the middleware can hand a
+    reader its first sample before its matched count has caught up (the match is recorded, then
+    announced). A count of 0 at a state is read as 1; taken as it is, it would make the next state of
+    the same driver, at a count of 1, look like a new one (a freshly started controller would abandon
+    the first motion of a driver that never went away).
     """
 
     def __init__(self):
@@ -96,8 +102,9 @@ class PublisherWatch:
 
     def state(self, count):
         """A state arrived while ``count`` publishers are matched; True when one of them is new."""
+        count = max(int(count), 1)
         new = self._known is not None and count > self._known
-        self._known = int(count)
+        self._known = count
         return new
 
     def lost(self, count):

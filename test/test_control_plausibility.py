@@ -64,6 +64,18 @@ def test_a_state_from_a_publisher_that_was_not_there_before_is_a_new_driver():
     assert not watch.state(1)
 
 
+def test_a_state_counted_before_its_writer_was_is_not_a_new_driver():
+    from dexter_control.plausibility import PublisherWatch
+
+    watch = PublisherWatch()
+    assert not watch.state(0)  # the first state came before the matched count caught up
+    assert not watch.state(1)  # the same driver
+    # A restarted driver whose first state comes before its writer is counted is still a new one.
+    watch.lost(0)
+    assert watch.state(0)
+    assert not watch.state(1)
+
+
 def test_a_cleared_history_accepts_no_request_until_a_new_state_comes():
     h = history()
     h.add(0, [0.0, 0.5])
