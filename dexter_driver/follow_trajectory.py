@@ -34,11 +34,14 @@ from dexter_interfaces.msg import MotionRequest, MotionStatus
 from dexter_model.motion_state import ErrorCode
 from dexter_model.trajectory_goal import GoalPoint, JointToleranceSpec, check_trajectory_goal
 
+from .goal_run import GoalRun
+
 Result = FollowJointTrajectory.Result
 
 #: What a preempted goal ends with (joint_trajectory_controller on Jazzy: ABORTED, INVALID_GOAL).
 PREEMPTED_MESSAGE = "preempted: a newer FollowJointTrajectory goal replaced this one"
 CANCELED_MESSAGE = "canceled: controlled stop, arm holding"
+CANCELED_BEFORE_START = "canceled before it started; nothing moved"
 
 
 def goal_points(trajectory):
@@ -115,9 +118,8 @@ class FollowTrajectoryServer:
         self.start_tolerance = float(start_tolerance)
         self.epoch_ns = int(epoch_ns)
         self._log = node.get_logger()
-        #: goal uuid (bytes) -> motion id, while the goal runs.
-        self._motions = {}
-        self._canceled = set()
+        #: goal uuid (bytes) -> its GoalRun, while the goal executes.
+        self._runs = {}
         self.server = ActionServer(node, FollowJointTrajectory, topics.FOLLOW_JOINT_TRAJECTORY,
                                    execute_callback=self._execute, goal_callback=lambda _: GoalResponse.ACCEPT,
                                    cancel_callback=self._cancel, callback_group=callback_group,
@@ -136,32 +138,32 @@ class FollowTrajectoryServer:
 
     async def _execute(self, goal_handle):
         key = bytes(goal_handle.goal_id.uuid)
-        if goal_handle.is_cancel_requested:  # canceled before it started: nothing moved
-            goal_handle.canceled()
-            return Result(error_code=Result.SUCCESSFUL, error_string="canceled before it started; nothing moved")
-        checked = self.check(goal_handle.request)
-        if not checked.success:
-            self._log.warning(f"FollowJointTrajectory goal refused: {checked.reason}")
-            goal_handle.abort()
-            return Result(error_code=int(checked.error_code), error_string=checked.reason)
-
-        def on_status(status):
-            if status.state == MotionStatus.EXECUTING and goal_handle.is_active:
-                feedback = feedback_of(self.model.joint_names, status)
-                if feedback is not None:
-                    goal_handle.publish_feedback(feedback)
-
-        def on_open(motion_id):
-            self._motions[key] = motion_id
-
+        run = self._runs[key] = GoalRun()
         try:
+            if goal_handle.is_cancel_requested or run.cancel_requested:  # canceled before it started
+                goal_handle.canceled()
+                return Result(error_code=Result.SUCCESSFUL, error_string=CANCELED_BEFORE_START)
+            checked = self.check(goal_handle.request)
+            if not checked.success:
+                self._log.warning(f"FollowJointTrajectory goal refused: {checked.reason}")
+                goal_handle.abort()
+                return Result(error_code=int(checked.error_code), error_string=checked.reason)
+
+            def on_status(status):
+                if status.state == MotionStatus.EXECUTING and goal_handle.is_active:
+                    feedback = feedback_of(self.model.joint_names, status)
+                    if feedback is not None:
+                        goal_handle.publish_feedback(feedback)
+
+            def on_open(motion_id):
+                if run.opened(motion_id):  # canceled in between: stopped before it is requested
+                    self.moves.stop(CANCELED_BEFORE_START, motion_id=motion_id)
+
             outcome = await self.moves.run(trajectory_request(self.model, checked), 1.0, True, replaces=True,
                                            on_open=on_open, on_status=on_status)
         finally:
-            self._motions.pop(key, None)
-            canceled = key in self._canceled
-            self._canceled.discard(key)
-        return self._finish(goal_handle, outcome, canceled)
+            self._runs.pop(key, None)
+        return self._finish(goal_handle, outcome, run.cancel_requested)
 
     def _finish(self, goal_handle, outcome, canceled):
         """End the goal the way the motion ended; returns its Result."""
@@ -170,7 +172,7 @@ class FollowTrajectoryServer:
             return Result(error_code=Result.SUCCESSFUL, error_string=outcome.message)
         if canceled and outcome.error_code == ErrorCode.STOPPED_BY_REQUEST and goal_handle.is_cancel_requested:
             goal_handle.canceled()
-            return Result(error_code=Result.SUCCESSFUL, error_string=CANCELED_MESSAGE)
+            return Result(error_code=Result.SUCCESSFUL, error_string=outcome.message)
         goal_handle.abort()
         if outcome.error_code == ErrorCode.PREEMPTED_BY_NEWER:
             return Result(error_code=Result.INVALID_GOAL, error_string=PREEMPTED_MESSAGE)
@@ -179,10 +181,11 @@ class FollowTrajectoryServer:
         return Result(error_code=int(outcome.error_code), error_string=outcome.message)
 
     def _cancel(self, goal_handle):
-        key = bytes(goal_handle.goal_id.uuid)
-        motion_id = self._motions.get(key)
+        # Only this goal's motion is stopped: a preempted goal's cancel leaves its successor alone
+        # (MoveRunner.stop does nothing unless that motion is the running one).
+        run = self._runs.get(bytes(goal_handle.goal_id.uuid))
+        motion_id = run.cancel() if run is not None else None
         if motion_id is not None:
-            self._canceled.add(key)
             self.moves.stop(CANCELED_MESSAGE, motion_id=motion_id)
         return CancelResponse.ACCEPT
 

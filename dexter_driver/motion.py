@@ -62,11 +62,6 @@ class MotionBook:
         self._next_id = 1
         self._current = None
         self.lifecycle = MotionLifecycle() if lifecycle is None else lifecycle
-        self._open_listeners = []
-
-    def on_open(self, callback):
-        """Call ``callback(record)`` each time a motion is opened (in the opening thread, after the lock)."""
-        self._open_listeners.append(callback)
 
     # --- loop-thread queries ----------------------------------------------
 
@@ -143,8 +138,6 @@ class MotionBook:
             self._next_id += 1
             self._current = record
             self._cv.notify_all()
-        for callback in self._open_listeners:
-            callback(record)
         return record
 
     def open_replacing(self, motion_type, wait, deadline, watchdog_trips, message):

@@ -1,37 +1,32 @@
 """The ``move_arm`` action (dexter_interfaces/action/MoveArm): Dexter moves with feedback and cancel.
 
-A goal is served by the driver's own move-service path: it becomes a
-``MoveArmQ``/``MoveArmC``/``MoveArmC7`` request (``wait`` true) handed to the
-same coroutine that serves the service, so validation, the one-motion policy,
-the planner/controller hand-shake and completion are those of the services.
-This module adds what a service cannot do:
+A goal runs through the driver's :class:`~dexter_driver.moves.MoveRunner`, the path of the move
+services and of the FollowJointTrajectory server: it becomes the MotionRequest its move service would
+send (:func:`motion_request`), so validation, the one-motion policy, the planner/controller hand-shake
+and completion are those of the services. This module adds what a service cannot do:
 
-- feedback at every ``motion_status`` report of the motion (progress, planned
-  sim time left, tracking error) with the measured joints, pose and elbow;
-- cancel: a controlled stop, as the ``stop`` service (each joint decelerates
-  at its limit, then holds);
-- a result with an error code (``MoveArm.Result.ERROR_*``) and the final
-  errors against the goal.
+- feedback at every ``motion_status`` report of the goal's motion that the runner accepted (progress,
+  planned sim time left, tracking error) with the measured joints, pose and elbow;
+- cancel: a controlled stop of this goal's motion, as the ``stop`` service (each joint decelerates at
+  its limit, then holds);
+- a result with an error code (``MoveArm.Result.ERROR_*``) and the final errors against the goal.
 
-The motion a goal started is recognised by the driver's
-:class:`~dexter_driver.motion.MotionBook` telling it when a record is opened:
-the service path opens it synchronously inside the awaited call.
+Each goal has its own :class:`~dexter_driver.goal_run.GoalRun` (by goal id): a goal refused while
+another runs leaves the running goal's feedback and cancel alone.
 """
 
 import math
 
 import numpy as np
 from rclpy.action import ActionServer, CancelResponse
-from std_srvs.srv import Trigger
 
 from dexter_common import topics
 from dexter_interfaces.action import MoveArm
-from dexter_interfaces.msg import MotionStatus
-from dexter_interfaces.srv import MoveArmC, MoveArmC7, MoveArmQ
 from dexter_model.motion_state import ErrorCode, MotionState
 from dexter_model.pose import pose_to_transform, rotation_error, wrap_angle
 
-from .validation import check_cartesian_goal, check_joint_goal
+from .goal_run import GoalRun
+from .moves import cartesian_goal, joint_goal
 
 Goal, Result = MoveArm.Goal, MoveArm.Result
 
@@ -43,29 +38,46 @@ _STATE_CODES = {
     MotionState.STOPPED: Result.ERROR_STOPPED,
     MotionState.PREEMPTED: Result.ERROR_PREEMPTED,
 }
-_MODES = {Goal.MODE_Q: "q", Goal.MODE_C: "c", Goal.MODE_C7: "c7"}
+#: Error code of a goal refused before its motion opened (the runner's reason).
+_REFUSAL_CODES = {
+    ErrorCode.INVALID_GOAL: Result.ERROR_INVALID_GOAL,
+    ErrorCode.BUSY: Result.ERROR_BUSY,
+    ErrorCode.NODE_MISSING: Result.ERROR_NODE_MISSING,
+}
+CANCELED_MESSAGE = "canceled: controlled stop, arm holding"
+CANCELED_BEFORE_START = "canceled before the motion started; nothing moved"
 
 
-def goal_problem(model, goal):
-    """Reason to refuse a MoveArm goal before anything moves, or "" (the move services' own checks)."""
-    if goal.mode not in _MODES:
-        return f"mode {goal.mode} unknown: use {Goal.MODE_Q} (q), {Goal.MODE_C} (c) or {Goal.MODE_C7} (c7)"
+def motion_request(model, goal):
+    """``(MotionRequest, reason)`` of a goal: the request its move service would send; reason "" when valid."""
     target = list(goal.target)
     if goal.mode == Goal.MODE_Q:
-        return check_joint_goal(model, target, goal.velocity)
-    j0 = goal.j0 if goal.mode == Goal.MODE_C7 else None
-    return check_cartesian_goal(model, target, goal.elbow, goal.velocity, j0=j0)
+        return joint_goal(model, target, goal.velocity)
+    if goal.mode in (Goal.MODE_C, Goal.MODE_C7):
+        j0 = goal.j0 if goal.mode == Goal.MODE_C7 else None
+        return cartesian_goal(model, target, goal.elbow, goal.velocity, j0_deg=j0)
+    return None, f"mode {goal.mode} unknown: use {Goal.MODE_Q} (q), {Goal.MODE_C} (c) or {Goal.MODE_C7} (c7)"
 
 
-def service_request(goal):
-    """The move-service request (``wait`` true) equivalent to a valid goal, and an empty response."""
-    if goal.mode == Goal.MODE_Q:
-        return MoveArmQ.Request(q=list(goal.target), velocity=goal.velocity, wait=True), MoveArmQ.Response()
-    if goal.mode == Goal.MODE_C:
-        request = MoveArmC.Request(p=list(goal.target), elbow=goal.elbow, velocity=goal.velocity, wait=True)
-        return request, MoveArmC.Response()
-    request = MoveArmC7.Request(p=list(goal.target), elbow=goal.elbow, j0=goal.j0, velocity=goal.velocity, wait=True)
-    return request, MoveArmC7.Response()
+def result_code(outcome, canceled):
+    """The ``MoveArm.Result`` error code of a goal whose motion ended with ``outcome``.
+
+    Parameters
+    ----------
+    outcome : dexter_driver.moves.Outcome
+        How :meth:`~dexter_driver.moves.MoveRunner.run` ended (``state`` None: refused before a motion opened).
+    canceled : bool
+        A cancel of this goal was accepted.
+    """
+    if outcome.success:
+        return Result.SUCCESS
+    if canceled and outcome.error_code == ErrorCode.STOPPED_BY_REQUEST:
+        return Result.ERROR_CANCELED
+    if outcome.error_code == ErrorCode.NO_RESPONSE:
+        return Result.ERROR_NODE_MISSING  # the planner and controller never answered the request
+    if outcome.state is None:
+        return _REFUSAL_CODES.get(outcome.error_code, Result.ERROR_ABORTED)
+    return _STATE_CODES.get(outcome.state, Result.ERROR_ABORTED)
 
 
 def goal_errors(model, goal, q):
@@ -92,15 +104,6 @@ def goal_errors(model, goal, q):
     return joint_error, position_mm, orientation_deg, elbow_deg
 
 
-class _Running:
-    """The goal being served and the motion it opened."""
-
-    def __init__(self, handle):
-        self.handle = handle
-        self.record = None
-        self.last_status = None
-
-
 class MoveArmServer:
     """Action server ``move_arm`` on the driver node.
 
@@ -110,30 +113,18 @@ class MoveArmServer:
         The driver node (namespace ``/dexter``).
     model : dexter_model.RobotModel
         The driver's robot model (units, limits, FK).
-    book : dexter_driver.motion.MotionBook
-        The driver's motion book (tells which motion a goal opened).
-    moves : dict
-        ``"q"``, ``"c"``, ``"c7"`` -> the coroutine serving ``move_arm_q``/``_c``/``_c7``
-        (``request, response -> response``).
-    stop : callable
-        The ``stop`` service callback (``request, response -> response``).
-    measurement : callable
-        Returns the latest encoder measurement (``.position`` in rad).
+    core : dexter_driver.hardware.core.DriverCore
+        The servo core (measured state).
+    moves : dexter_driver.moves.MoveRunner
+        Runs each goal's motion, as it runs the move services'.
     callback_group : rclpy.callback_groups.CallbackGroup
         A reentrant group shared with the services (the goal awaits the motion's end).
     """
 
-    def __init__(self, node, model, book, moves, stop, measurement, callback_group, name="move_arm"):
-        self._node = node
-        self._model = model
-        self._moves = {mode: moves[key] for mode, key in _MODES.items()}
-        self._book = book
-        self._stop = stop
-        self._measurement = measurement
-        self._running = None
-        book.on_open(self._on_open)
-        node.create_subscription(MotionStatus, topics.MOTION_STATUS, self._on_status, topics.STATUS,
-                                 callback_group=callback_group)
+    def __init__(self, node, model, core, moves, callback_group, name=topics.MOVE_ARM):
+        self._model, self._core, self._moves = model, core, moves
+        #: goal uuid (bytes) -> its GoalRun, while the goal executes.
+        self._runs = {}
         self._server = ActionServer(node, MoveArm, name, execute_callback=self._execute,
                                     cancel_callback=self._cancel, callback_group=callback_group,
                                     feedback_pub_qos_profile=topics.STATUS)
@@ -144,18 +135,9 @@ class MoveArmServer:
 
     # --- callbacks ---------------------------------------------------------------
 
-    def _on_open(self, record):
-        if self._running is not None and self._running.record is None:
-            self._running.record = record
-
-    def _on_status(self, msg):
-        running = self._running
-        if running is None or running.record is None or msg.motion_id != running.record.motion_id:
-            return
-        running.last_status = msg
-        if msg.state != MotionState.EXECUTING:
-            return
-        q = self._measurement().position
+    def _feedback(self, msg):
+        """The feedback of an EXECUTING status, with the measured state."""
+        q = self._core.measurement().position
         feedback = MoveArm.Feedback(progress=float(msg.progress), time_remaining=float(msg.time_remaining),
                                     max_tracking_error=math.degrees(msg.max_tracking_error))
         feedback.stamp = msg.stamp
@@ -164,49 +146,47 @@ class MoveArmServer:
         feedback.elbow = math.degrees(float(self._model.elbow_angle(q)))
         if len(msg.tracking_error) == self._model.n:
             feedback.tracking_error = np.degrees(msg.tracking_error).tolist()
-        running.handle.publish_feedback(feedback)
+        return feedback
 
     def _cancel(self, handle):
-        # Cancel = the stop service, but only for the motion this goal runs (a goal that has not
-        # opened its motion yet ends as canceled before it does).
-        running = self._running
-        if running is not None and running.handle is handle and running.record is not None:
-            self._stop(Trigger.Request(), Trigger.Response())
+        # A goal not executing yet ends canceled when it starts; one whose motion has no id yet stops it
+        # as soon as it gets one (GoalRun.opened).
+        run = self._runs.get(bytes(handle.goal_id.uuid))
+        motion_id = run.cancel() if run is not None else None
+        if motion_id is not None:
+            self._moves.stop(CANCELED_MESSAGE, motion_id=motion_id)
         return CancelResponse.ACCEPT
 
     async def _execute(self, handle):
         goal = handle.request
-        problem = goal_problem(self._model, goal)
-        if problem:
-            return self._end(handle, goal, Result.ERROR_INVALID_GOAL, problem, valid=False)
-        if handle.is_cancel_requested:
-            return self._end(handle, goal, Result.ERROR_CANCELED, "canceled before the motion started; nothing moved")
-        request, response = service_request(goal)
-        running = self._running = _Running(handle)
+        key = bytes(handle.goal_id.uuid)
+        run = self._runs[key] = GoalRun()
         try:
-            response = await self._moves[goal.mode](request, response)
+            request, problem = motion_request(self._model, goal)
+            if problem:
+                return self._end(handle, goal, Result.ERROR_INVALID_GOAL, problem, valid=False)
+            if handle.is_cancel_requested or run.cancel_requested:
+                return self._end(handle, goal, Result.ERROR_CANCELED, CANCELED_BEFORE_START)
+
+            def on_open(motion_id):
+                if run.opened(motion_id):  # canceled in between: stopped before it is requested
+                    self._moves.stop(CANCELED_BEFORE_START, motion_id=motion_id)
+
+            def on_status(msg):
+                run.last_status = msg
+                if msg.state == MotionState.EXECUTING:
+                    handle.publish_feedback(self._feedback(msg))
+
+            outcome = await self._moves.run(request, goal.velocity, True, on_open=on_open, on_status=on_status)
         finally:
-            self._running = None
-        record = running.record
-        if record is None:
-            # Refused before a motion was opened (the goal itself was valid): either another motion
-            # runs (still, as the refusal did not wait), or the planner or controller is missing.
-            code = Result.ERROR_BUSY if self._book.busy() else Result.ERROR_NODE_MISSING
-        elif handle.is_cancel_requested and record.state == MotionState.STOPPED:
-            code = Result.ERROR_CANCELED
-        elif record.error_code == ErrorCode.NO_RESPONSE:
-            code = Result.ERROR_NODE_MISSING  # the planner and controller never answered the request
-        else:
-            code = _STATE_CODES.get(record.state, Result.ERROR_ABORTED)
-        message = response.message
-        if code == Result.ERROR_CANCELED:
-            message = "canceled: controlled stop, arm holding"
-        return self._end(handle, goal, code, message, status=running.last_status)
+            self._runs.pop(key, None)
+        return self._end(handle, goal, result_code(outcome, run.cancel_requested), outcome.message,
+                         status=run.last_status)
 
     # --- result ------------------------------------------------------------------
 
     def _end(self, handle, goal, code, message, valid=True, status=None):
-        q = self._measurement().position
+        q = self._core.measurement().position
         result = Result(success=code == Result.SUCCESS, error_code=code, message=message,
                         q=self._model.to_user(q).tolist())
         if valid:
@@ -222,4 +202,3 @@ class MoveArmServer:
         else:
             handle.abort()
         return result
-

@@ -35,6 +35,8 @@ class Outcome:
     message: str
     error_code: ErrorCode
     motion_id: int = 0
+    #: The motion's state when the outcome was given (its end with ``wait``); None: refused before it opened.
+    state: MotionState = None
 
 
 def joint_goal(model, q_deg, velocity):
@@ -99,7 +101,9 @@ class MoveRunner:
 
         With ``wait`` the outcome is the motion's end; without, its acceptance. ``replaces``: a running
         motion of the same type is preempted instead of refusing with busy. ``on_open(motion_id)`` is called
-        when the motion gets its id, ``on_status(msg)`` with every motion_status of it until it ends.
+        when the motion gets its id, before it is requested: if it stops the motion there (a cancel that came
+        first), nothing is requested. ``on_status(msg)`` is called with every motion_status of the motion
+        that :meth:`on_status` accepts, until it ends.
         """
         if reason:
             return Outcome(False, reason, ErrorCode.INVALID_GOAL)
@@ -123,6 +127,9 @@ class MoveRunner:
         goal.motion_id = record.motion_id
         if on_open is not None:
             on_open(record.motion_id)
+            if record.finished.done():  # stopped by on_open: never requested
+                self._stop_replaced(record)
+                return self._ended(record)
         if on_status is not None:
             self._listeners[record.motion_id] = on_status
         try:
@@ -132,15 +139,20 @@ class MoveRunner:
             await record.accepted
             if not record.accepted.result():
                 self._stop_replaced(record)
-                return Outcome(False, record.message, record.error_code, record.motion_id)
+                return self._ended(record)
             if wait:
                 await record.finished
-                return Outcome(record.state == MotionState.SUCCEEDED, record.message, record.error_code,
-                               record.motion_id)
+                return self._ended(record)
             return Outcome(True, f"motion {record.motion_id} accepted: {record.message}", ErrorCode.SUCCESSFUL,
-                           record.motion_id)
+                           record.motion_id, record.state)
         finally:
             self._listeners.pop(record.motion_id, None)
+
+    @staticmethod
+    def _ended(record):
+        """The outcome of a motion that has ended."""
+        return Outcome(record.state == MotionState.SUCCEEDED, record.message, record.error_code, record.motion_id,
+                       record.state)
 
     def _stop_replaced(self, record):
         """A replacing motion that was not accepted: the controller still tracks the one it replaced, whose

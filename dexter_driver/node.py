@@ -105,9 +105,7 @@ class DriverNode(Node):
                             callback_group=group)
         self.create_service(Trigger, topics.STOP, self._stop, qos_profile=topics.SERVICE_QOS,
                             callback_group=group)
-        self.move_action = MoveArmServer(self, self.model, self.book, callback_group=group, stop=self._stop,
-                                         moves={"q": self._move_arm_q, "c": self._move_arm_c, "c7": self._move_arm_c7},
-                                         measurement=self.core.measurement)
+        self.move_action = MoveArmServer(self, self.model, self.core, self.moves, group)
         self.create_timer(0.02, self.moves.check_deadlines, callback_group=group)
         self.create_timer(1.0, self._publish_diagnostics, callback_group=group)
         self.follow_trajectory = FollowTrajectoryServer(self, self.model, self.core, self.moves,
