@@ -20,6 +20,7 @@ from dexter_model.motion_state import ErrorCode, MotionState
 from dexter_model.trajectory_goal import resolve_tolerances
 
 from .dynamics import DynamicsModel
+from .messages import command_message
 from .plausibility import PublisherWatch, StateHistory
 from .settings import ControllerSettings
 from .tracking import Tracker
@@ -177,19 +178,7 @@ class ControllerNode(Node):
         command, status = self.tracker.update(stamp_ns * 1e-9, np.asarray(msg.position), np.asarray(msg.velocity))
         self.last_update_ns = stamp_ns
         if command is not None:
-            out = JointCommand(motion_id=motion_id)
-            out.stamp = msg.header.stamp
-            if command.hold:
-                out.mode = JointCommand.MODE_HOLD
-                if command.hold_position is not None:
-                    out.position = command.hold_position.tolist()
-            else:
-                out.mode = JointCommand.MODE_TRACK
-                out.sample_times = float_array(command.sample_times)
-                out.position = float_array(command.position)
-                out.velocity = float_array(command.velocity)
-                out.effort = float_array(command.effort)
-            self.command_pub.publish(out)
+            self.command_pub.publish(command_message(command, motion_id, msg.header.stamp))
         if status is not None:
             self._publish_status(status, msg.header.stamp)
 

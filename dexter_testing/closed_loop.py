@@ -1,10 +1,22 @@
-"""The driver <-> controller closed loop without ROS, exactly as the nodes run it in fast-mode lockstep.
+"""The driver <-> controller closed loop without ROS processes: the driver node's own servo cycle in
+fast-mode lockstep, the controller's tracker answering every state.
 
-Every ``decimation``-th physics step (250 Hz controller over a 1 kHz servo by
-default) the measurement of that step goes through ``Tracker.update`` and the
-command goes to the driver core, which applies it from the next step on. This
-is what ``dexter_driver`` (``_loop`` / ``_lockstep`` / ``_on_command``) and
-``dexter_controller`` (``_on_state``) do over ROS in ``mode:=fast``.
+Every physics step goes through :class:`dexter_driver.servo_cycle.ServoCycle`, the
+cycle ``dexter_driver`` runs (``servo_loop``): every ``decimation``-th step
+publishes its state; the tracker answers it as ``dexter_controller`` does (its
+command stamped with that state's stamp); the command goes through the
+driver's command gate to the core, which applies it from the next step on; the
+status goes to the motion book, which books the motion's end in the motion
+lifecycle; and the cycle's lockstep checks that every state the driver would
+wait for was answered. The driver's settings are the node's in ``mode:=fast``
+(:class:`~dexter_driver.settings.DriverSettings` from the configuration:
+``brake_after``, ``command_timeout``, ``max_command_jump_deg``, the decimation).
+
+What it leaves out: DDS (each answer is handed over at once, in-process), the
+planner node (plans are made here, from the measured position the driver's
+request carries), the controller node's plausibility checks, the driver's
+deadline timer and the wall clock: a state owed a command that did not come, or
+a command the gate drops, is an error here, not a wait.
 
 Used by ``bench/bench_control.py`` and ``test/test_control.py``::
 
@@ -13,20 +25,119 @@ Used by ``bench/bench_control.py`` and ``test/test_control.py``::
     plan = plan_joint(setup, np.radians([90, 30, -40, 60, 10, 45, -30, 20]), 1.0)
     trace = run_move(setup, plan)
 
-No ROS import anywhere in this module.
+No rclpy node, executor or context is made here (the messages are plain objects).
 """
 
+import dataclasses
+import math
 from dataclasses import dataclass, field
 
 import numpy as np
 
+from builtin_interfaces.msg import Time
+
+from dexter_common.conversions import ns_to_stamp
+from dexter_common.drops import DropCounter
 from dexter_control.dynamics import DynamicsModel
+from dexter_control.messages import command_message
 from dexter_control.tracking import Tracker
+from dexter_driver.command_gate import CommandGate
 from dexter_driver.hardware.core import DriverCore
-from dexter_model.motion_state import MotionState
+from dexter_driver.motion import MotionBook
+from dexter_driver.servo_cycle import Lockstep, ServoCycle
+from dexter_driver.settings import DriverSettings, Mode
+from dexter_interfaces.msg import MotionRequest
 from dexter_model import RobotModel
+from dexter_model.motion_state import MotionState
 from dexter_planner.planning import PlannerSettings, plan_cartesian_move, plan_joint_move
 
+
+class _AnsweredAtOnce:
+    """The lockstep's waits here: the tracker has answered each state before the driver looks, so nothing
+    more comes. A wait only advances this clock (virtual seconds, never the wall clock)."""
+
+    running = True
+
+    def __init__(self):
+        self._now = 0.0
+
+    def now(self):
+        return self._now
+
+    def for_book(self, seconds):
+        self._now += seconds
+
+    for_command = for_book
+
+    def take(self):
+        """Nothing to take: every answer was handed to the gate already."""
+
+
+class DriverLoop:
+    """The driver's side of the harness: its motion book, command gate and servo cycle around one core.
+
+    Parameters
+    ----------
+    core : DriverCore
+    settings : dexter_driver.settings.DriverSettings
+        The driver's settings (fast mode: the cycle's decimation and lockstep, the gate's jump limit).
+    """
+
+    def __init__(self, core, settings):
+        self.core, self.settings = core, settings
+        self.book = MotionBook(core.lifecycle)
+        self.drops = DropCounter()
+        self._dropped = []
+        self.gate = CommandGate(core, self.book, 0, self.drops, settings.allow_direct_commands,
+                                math.radians(settings.max_command_jump_deg), self._dropped.append)
+        self.cycle = ServoCycle(core, self.book, self.gate, settings)
+        self._waits = _AnsweredAtOnce()
+
+    def open(self, motion_type):
+        """Open a motion as the driver's ``MoveRunner.run`` does, its request stamped with the newest
+        measurement (the controller starts it at the next state); returns its id."""
+        m = self.core.measurement()
+        record = self.book.open(motion_type, True, math.inf)
+        record.request = MotionRequest(type=motion_type, motion_id=record.motion_id,
+                                       start_position=m.position.tolist())
+        ns_to_stamp(m.stamp_ns, record.request.stamp)
+        return record.motion_id
+
+    def step(self, tracker):
+        """One control period. At a state, the tracker (while it tracks) answers it and the driver takes the
+        answer: returns the measurement and ``(command, status)`` of the tracker, or None between states.
+
+        Raises
+        ------
+        RuntimeError
+            The gate dropped the command, or the state was owed a command that did not come.
+        """
+        m, state = self.cycle.step()
+        if not state:
+            return m, None
+        stamp_ns = self.cycle.published(m)
+        motion_id = self.book.active_id()
+        command, status = tracker.update(stamp_ns * 1e-9, m.position, m.velocity) if tracker.active else (None, None)
+        if command is not None:
+            stamp = ns_to_stamp(stamp_ns, Time())
+            if not self.gate.apply(command_message(command, motion_id, stamp)):
+                self.core.hold()
+                raise RuntimeError(f"driver dropped the command at t = {m.time:.3f}: {self._dropped[-1]}")
+        if status is not None:
+            self.book.update(dataclasses.replace(status, motion_id=motion_id))
+        if self.cycle.lockstep(stamp_ns, self._waits) is Lockstep.TIMED_OUT:
+            raise RuntimeError(f"no command answered the state at t = {m.time:.3f} of motion {motion_id}, which "
+                               "the driver waits for")
+        return m, (command, status)
+
+    def halt(self, tracker):
+        """End the running motion with a hold of the measured position (a safety stop), as the driver's stop
+        ends it in the book and the controller on the stop request."""
+        motion_id = self.book.active_id()
+        self.core.hold(ends=motion_id)
+        self.book.stop("safety stop of the closed-loop harness", motion_id)
+        if tracker.active:
+            tracker.stop(tracker.motion.motion_id)
 
 
 @dataclass
@@ -42,7 +153,8 @@ class Setup:
     controller_knows_payload: bool
     decimation: int
     settings: PlannerSettings
-    next_motion_id: int = 1
+    #: The driver's motion book, command gate and servo cycle around ``core``.
+    driver: DriverLoop
 
     def close(self):
         self.core.close()
@@ -51,7 +163,7 @@ class Setup:
 
 def make_setup(mode=None, payload=False, controller_knows_payload=None, model=None, transmission="cable",
                **tracker_overrides):
-    """Driver core + tracker configured like the nodes' defaults.
+    """Driver core + tracker configured like the nodes' defaults (the driver's in ``mode:=fast``).
 
     Parameters
     ----------
@@ -69,17 +181,18 @@ def make_setup(mode=None, payload=False, controller_knows_payload=None, model=No
     """
     model = model or RobotModel.from_yaml("dexter")
     knows = payload if controller_knows_payload is None else bool(controller_knows_payload)
-    driver = model.config["driver"]
-    core = DriverCore(model, control_rate_hz=float(driver["control_rate_hz"]),
-                      command_timeout=float(driver["command_timeout_s"]), payload=payload,
-                      transmission=transmission)
+    settings = DriverSettings.from_config(model.config, mode=Mode.FAST.value, payload=payload,
+                                          transmission=transmission)
+    core = DriverCore(model, **settings.core_options())
     dynamics = DynamicsModel(model, payload=knows)
     if mode is not None:  # None: the configured mode (an override of None would be refused)
         tracker_overrides["mode"] = mode
     tracker = Tracker.from_config(model, dynamics, **tracker_overrides)
-    decimation = max(1, int(round(core.rate * tracker.period)))
-    return Setup(model, core, tracker, dynamics, tracker.mode, payload, knows, decimation,
-                 PlannerSettings.from_config(model.config))
+    if round(core.rate * tracker.period) != settings.decimation:
+        raise ValueError(f"the controller's period {tracker.period} s is not the driver's state period "
+                         f"{settings.decimation / core.rate} s: the lockstep answers every state")
+    return Setup(model, core, tracker, dynamics, tracker.mode, payload, knows, settings.decimation,
+                 PlannerSettings.from_config(model.config), DriverLoop(core, settings))
 
 
 @dataclass
@@ -91,6 +204,13 @@ class MovePlan:
     j0_fixed: bool
     goal_T: np.ndarray        # 4x4 goal of the end effector, m
     goal_q: np.ndarray = None  # joint goal (joint moves), rad
+
+    @property
+    def request_type(self):
+        """The driver's motion request type of this move."""
+        if not self.cartesian:
+            return MotionRequest.TYPE_JOINT
+        return MotionRequest.TYPE_CARTESIAN_J0 if self.j0_fixed else MotionRequest.TYPE_CARTESIAN
 
     @property
     def success(self):
@@ -169,15 +289,6 @@ class Trace:
         return self.settle_q_encoder[-1] if len(self.settle_q_encoder) else self.q_encoder[-1]
 
 
-def _apply(core, cmd):
-    if cmd is None:
-        return ""
-    if cmd.hold:
-        return core.hold(cmd.hold_position)
-    m = core.measurement()
-    return core.command(m.time, cmd.sample_times, cmd.position.ravel(), cmd.velocity.ravel(), cmd.effort.ravel())
-
-
 def run_move(setup, move, settle_s=0.5, max_extra_s=None):
     """Run one planned move through the closed loop until a terminal status, then hold ``settle_s``.
 
@@ -197,10 +308,9 @@ def run_move(setup, move, settle_s=0.5, max_extra_s=None):
     """
     if not move.success:
         raise ValueError(f"cannot run a refused plan: {move.reason}")
-    core, tracker, plan = setup.core, setup.tracker, move.plan
-    motion_id = setup.next_motion_id
-    setup.next_motion_id += 1
+    core, tracker, plan, driver = setup.core, setup.tracker, move.plan, setup.driver
     refused0, trips0 = core.stats.refused_commands, core.stats.watchdog_trips
+    motion_id = driver.open(move.request_type)
     tracker.start(motion_id, move.cartesian, plan.times, plan.positions, plan.velocities, plan.accelerations,
                   j0_fixed=move.j0_fixed)
     if max_extra_s is None:
@@ -213,13 +323,13 @@ def run_move(setup, move, settle_s=0.5, max_extra_s=None):
     t_limit = None
     while True:
         q_now = core.sim.state()[0]
-        m = core.step()  # measurement taken at the start of this step (time m.time, true state q_now)
+        m, answer = driver.step(tracker)  # measurement taken at the start of this step (time m.time, true q_now)
         times.append(m.time)
         q_true.append(q_now)
         q_enc.append(m.values[0])
-        if (core.steps - 1) % setup.decimation:
+        if answer is None:
             continue
-        cmd, st = tracker.update(m.time, m.position, m.velocity)
+        cmd, st = answer
         if start_time is None:
             start_time = m.time
             t_limit = start_time + plan.duration + max_extra_s
@@ -228,31 +338,22 @@ def run_move(setup, move, settle_s=0.5, max_extra_s=None):
             ref_q.append(cmd.position[0].copy())
             ref_true.append(q_now)
             ref_enc.append(m.values[0])
-        reason = _apply(core, cmd)
-        if reason:
-            core.hold()
-            raise RuntimeError(f"driver refused the command at t = {m.time:.3f}: {reason}")
         if st is not None:
             status = st
             if st.state.terminal:
                 end_time = m.time
                 break
         if m.time > t_limit:
-            core.hold()
+            driver.halt(tracker)
             end_time = m.time
             break
     settle_t, settle_q, settle_enc = [], [], []
-    for _ in range(int(round(settle_s * core.rate))):
+    for _ in range(int(round(settle_s * core.rate)) + 1):
         q_now = core.sim.state()[0]
-        m = core.step()
+        m, _ = driver.step(tracker)
         settle_t.append(m.time)
         settle_q.append(q_now)
         settle_enc.append(m.values[0])
-    q_now = core.sim.state()[0]
-    m = core.step()
-    settle_t.append(m.time)
-    settle_q.append(q_now)
-    settle_enc.append(m.values[0])
     return Trace(np.array(times), np.array(q_true), np.array(ref_t), np.array(ref_q).reshape(-1, setup.model.n),
                  np.array(ref_true).reshape(-1, setup.model.n), np.array(settle_t), np.array(settle_q), status,
                  plan.duration, end_time - start_time, start_time, move.goal_T, move.goal_q,
@@ -261,30 +362,28 @@ def run_move(setup, move, settle_s=0.5, max_extra_s=None):
                  settle_q_encoder=np.array(settle_enc))
 
 
-
 def run_tracker(core, tracker, max_steps=20000, decimation=4):
-    """The fast-mode loop on a bare core and tracker: a command every ``decimation`` steps, applied from
-    the next step, until the motion ends; returns its final status.
+    """The driver's fast-mode cycle (:class:`DriverLoop`) on a bare core, with a tracker already started on a
+    followed trajectory: a state every ``decimation`` steps, each answered by the tracker, until the motion
+    ends; returns its final status. The core keeps its own settings (brake, watchdog).
 
     Raises
     ------
     AssertionError
-        The core refused a command, or the motion did not end within ``max_steps`` steps.
+        The motion did not end within ``max_steps`` steps.
+    RuntimeError
+        The driver dropped a command, or a state owed a command went unanswered.
     """
+    settings = DriverSettings.from_config(core.model.config, mode=Mode.FAST.value, control_rate_hz=core.rate,
+                                          state_rate_hz=core.rate / decimation)
+    driver = DriverLoop(core, settings)
+    driver.open(MotionRequest.TYPE_TRAJECTORY)
     for _ in range(max_steps):
-        if core.steps % decimation == 0:
-            m = core.measurement()
-            command, status = tracker.update(m.time, m.position, m.velocity)
-            if command is not None:
-                if command.hold:
-                    core.hold(command.hold_position)
-                else:
-                    reason = core.command(m.time, command.sample_times, command.position.ravel(),
-                                          command.velocity.ravel(), command.effort.ravel())
-                    assert reason is None, reason
-            if status is not None and status.state.terminal:
-                return status
-        core.step()
+        _, answer = driver.step(tracker)
+        if answer is not None and answer[1] is not None and answer[1].state.terminal:
+            return answer[1]
     raise AssertionError("the motion did not end")
 
-__all__ = ["Setup", "MovePlan", "Trace", "make_setup", "plan_joint", "plan_cartesian", "run_move", "run_tracker"]
+
+__all__ = ["Setup", "DriverLoop", "MovePlan", "Trace", "make_setup", "plan_joint", "plan_cartesian", "run_move",
+           "run_tracker"]

@@ -126,9 +126,10 @@ def test_a_path_velocity_tolerance_is_checked_and_names_the_joint(dynamics):
 
 
 def test_an_erased_path_tolerance_lets_a_large_error_pass(dynamics):
-    # Default path tolerance 2 deg: an 8 deg jump at the start aborts; erased (-1) it does not.
+    # Default path tolerance 2 deg: a 4 deg jump at the start aborts; erased (-1) it does not. (Within the
+    # driver's max_command_jump_deg, 5 deg: the driver drops a command further off the measured position.)
     times, Q, QD, QDD = moveit_points(HOME, HOME + OFFSET, 2.0)
-    jump = np.radians(8.0)
+    jump = np.radians(4.0)
     Q[:, 1] += jump
     status, _ = follow(dynamics, requested(), times, Q, QD, QDD)
     assert status.error_code == ErrorCode.PATH_TOLERANCE_VIOLATED and "J1 tracking error" in status.message
