@@ -57,11 +57,11 @@ class ServoCycle:
     Parameters
     ----------
     core : dexter_driver.hardware.core.DriverCore
-        The servo core.
+        Stepped once a control period.
     book : dexter_driver.motion.MotionBook
-        The motion book (pending and running motion); it shares the core's motion lifecycle.
+        Its pending and running motion (the book shares the core's motion lifecycle).
     gate : dexter_driver.command_gate.CommandGate
-        Applies the commands taken.
+        What every command answering a state goes through to the core.
     settings : dexter_driver.settings.DriverSettings
         Decimation and the lockstep's timeouts.
     epoch_ns : int
