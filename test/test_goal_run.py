@@ -83,9 +83,6 @@ class FakeCore:
     def stop(self, ends=0):
         self.stops.append(ends)
 
-    def motion_ended(self, motion_id):
-        pass
-
     def hold(self, ends=0):
         pass
 
