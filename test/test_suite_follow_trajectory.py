@@ -194,6 +194,35 @@ def test_cancel_is_a_controlled_stop(fjt, client):
     go_home(client)
 
 
+def test_a_late_cancel_of_a_preempted_goal_leaves_the_newer_one_and_its_own_cancel_stops_it(fjt, client):
+    states = client.collect(JointState, "/dexter/joint_states")
+    statuses = status_log(client)
+    q0 = measured(client)
+    first = fjt.send(fjt.goal(moveit_style_trajectory(NAMES, q0, q0 + 3 * OFFSET, 4.0)))
+    wait_until(lambda: len(first.feedback) > 40, 60, what="the first goal under way")
+    # Its only point at 6 s: reached from wherever the arm is.
+    target = q0 - 2 * OFFSET
+    second = fjt.send(fjt.goal(JointTrajectory(joint_names=NAMES, points=[_point(target, 6.0)])))
+    assert first.wait().status == GoalStatus.STATUS_ABORTED and "preempted" in first.result.error_string
+    wait_until(lambda: len(second.feedback) > 20, 60, what="the second goal under way")
+    # The preempted goal has ended: its cancel finds nothing to cancel, and the second goal goes on.
+    assert len(fjt.cancel(first).goals_canceling) == 0
+    seen = len(second.feedback)
+    wait_until(lambda: len(second.feedback) > seen + 20, 60, what="the second goal going on after the late cancel")
+    assert not second.done.is_set()
+    assert len(fjt.cancel(second).goals_canceling) == 1
+    assert second.wait().status == GoalStatus.STATUS_CANCELED, second.result.error_string
+    assert second.result.error_code == Result.SUCCESSFUL and "controlled stop" in second.result.error_string
+    stopped = ended(statuses, MotionStatus.STOPPED)
+    assert stopped.motion_id == max(s.motion_id for s in statuses)  # the second goal's motion, the newest
+    stopped_at = stamp_s(stopped)
+    wait_until(lambda: stamp_s(states[-1]) > stopped_at + 2.0, 60, what="2 s of sim time")
+    late = np.array([m.position for m in list(states) if stamp_s(m) > stopped_at + 1.0])
+    assert np.degrees(np.ptp(late, axis=0)).max() < 0.01  # at rest and holding
+    assert np.degrees(np.abs(late[-1] - target)).max() > 1.0  # short of the second goal's target
+    go_home(client)
+
+
 def _point(positions, t, velocities=(), accelerations=()):
     return JointTrajectoryPoint(positions=list(map(float, positions)), velocities=list(velocities),
                                 accelerations=list(accelerations), time_from_start=duration_msg(t))
