@@ -112,6 +112,19 @@ def move_arm_q(client, q_deg, velocity=1.0, wait=True, discovery_timeout=10.0, t
         time.sleep(0.2)
 
 
+def motion_statuses(client, timeout=30.0):
+    """Every motion_status from now on (a list being filled), once the subscription has matched the
+    planner's and the controller's publishers."""
+    from dexter_common import topics
+    from dexter_interfaces.msg import MotionStatus
+
+    received = []
+    subscription = client.node.create_subscription(MotionStatus, f"{NAMESPACE}/{topics.MOTION_STATUS}",
+                                                   received.append, topics.STATUS)
+    wait_until(lambda: subscription.get_publisher_count() >= 2, timeout, what="motion_status publishers matched")
+    return received
+
+
 def ended(statuses, state, timeout=30.0):
     """The last motion_status of ``state`` among ``statuses`` (a list being filled), waited for: it may come
     after the service's or the action's answer. Its stamp is the sim time the motion ended at."""

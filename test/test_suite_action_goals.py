@@ -20,7 +20,7 @@ from dexter_interfaces.action import MoveArm
 from dexter_interfaces.msg import MotionStatus
 from dexter_model import RobotModel
 from dexter_testing.client import drop_counts, newest_diagnostic_values, stamp_ns, stamp_s, wait_until
-from dexter_testing.suite import ended, home_arm
+from dexter_testing.suite import ended, home_arm, motion_statuses
 from move_arm_client import ActionCaller, goal_q
 
 MODEL = RobotModel.from_yaml("dexter")
@@ -40,15 +40,6 @@ def callers(suite, client):
     suite.wait_ready(client)
     home_arm(client, HOME_DEG)
     return [ActionCaller(client) for _ in range(3)]
-
-
-def motion_statuses(client):
-    """Every motion_status from now on (from the planner's and the controller's publishers, once matched)."""
-    received = []
-    subscription = client.node.create_subscription(MotionStatus, "/dexter/motion_status", received.append,
-                                                   topics.STATUS)
-    wait_until(lambda: subscription.get_publisher_count() >= 2, 30, what="motion_status publishers matched")
-    return received
 
 
 def start_far_goal(caller):

@@ -20,7 +20,7 @@ from dexter_interfaces.srv import ReadArmQ
 from dexter_model import RobotModel
 from fjt_client import TrajectoryClient, duration_msg, joint_tolerances, moveit_style_trajectory
 from dexter_testing.client import stamp_s, wait_until
-from dexter_testing.suite import ended, home_arm, wait_ready
+from dexter_testing.suite import ended, home_arm, motion_statuses, wait_ready
 from dexter_testing.suite import move_arm_q as move_q
 
 
@@ -52,15 +52,25 @@ def fjt(action_client, client):
     return action_client
 
 
-def status_log(client):
-    """Every motion_status from now on, once the subscription has matched the planner's and controller's."""
-    from dexter_common import topics
+def goal_under_way(fjt, q0, feedback):
+    """A 4 s goal from ``q0`` to ``q0 + 3 OFFSET`` (rad), once ``feedback`` feedback messages of it came."""
+    run = fjt.send(fjt.goal(moveit_style_trajectory(NAMES, q0, q0 + 3 * OFFSET, 4.0)))
+    wait_until(lambda: len(run.feedback) > feedback, 60, what="the goal under way")
+    return run
 
-    received = []
-    subscription = client.node.create_subscription(MotionStatus, "/dexter/motion_status", received.append,
-                                                   topics.STATUS)
-    wait_until(lambda: subscription.get_publisher_count() >= 2, 30, what="motion_status publishers matched")
-    return received
+
+def held_after_the_stop(states, statuses):
+    """The positions (rad) from 1 s after the stop to the newest state, 2 s after it: checked at rest and holding.
+
+    When the stop happened, in sim time: the controller's STOPPED status, not the newest state this client
+    has taken, which on a loaded machine can lag the simulation by a second and more.
+    """
+    stopped_at = stamp_s(ended(statuses, MotionStatus.STOPPED))
+    assert stopped_at > stamp_s(states[0])  # stamped with the sim time of the stop, not 0
+    wait_until(lambda: stamp_s(states[-1]) > stopped_at + 2.0, 60, what="2 s of sim time")
+    late = np.array([m.position for m in list(states) if stamp_s(m) > stopped_at + 1.0])
+    assert np.degrees(np.ptp(late, axis=0)).max() < 0.01  # at rest and holding
+    return late
 
 
 def measured(client):
@@ -120,7 +130,7 @@ def test_a_tight_path_tolerance_aborts_naming_the_joint(fjt, client):
 
 def test_an_unreachable_goal_tolerance_aborts_after_the_goal_time(fjt, client):
     q0 = measured(client)
-    statuses = status_log(client)
+    statuses = motion_statuses(client)
     # 1e-9 rad is below the encoder resolution (3e-6 rad): never met.
     run = fjt.send(fjt.goal(moveit_style_trajectory(NAMES, q0, q0 + OFFSET / 2, 1.0),
                             goal_tolerance=joint_tolerances(["J2"], position=1e-9),
@@ -139,7 +149,7 @@ def test_an_unreachable_goal_tolerance_aborts_after_the_goal_time(fjt, client):
 
 def test_unchecked_tolerances_succeed_at_the_end_of_the_trajectory(fjt, client):
     q0 = measured(client)
-    statuses = status_log(client)
+    statuses = motion_statuses(client)
     run = fjt.send(fjt.goal(moveit_style_trajectory(NAMES, q0, q0 + OFFSET, 1.5),
                             path_tolerance=joint_tolerances(NAMES, position=-1),
                             goal_tolerance=joint_tolerances(NAMES, position=-1, velocity=-1))).wait()
@@ -154,8 +164,7 @@ def test_unchecked_tolerances_succeed_at_the_end_of_the_trajectory(fjt, client):
 def test_a_new_goal_preempts_the_running_one_without_a_jump(fjt, client):
     states = client.collect(JointState, "/dexter/joint_states")
     q0 = measured(client)
-    first = fjt.send(fjt.goal(moveit_style_trajectory(NAMES, q0, q0 + 3 * OFFSET, 4.0)))
-    wait_until(lambda: len(first.feedback) > 40, 60, what="the first goal under way")
+    first = goal_under_way(fjt, q0, 40)
     # The second goal starts where the arm is: its only point at 2 s (reached from the measured state).
     q_home = MODEL.home
     second_trajectory = JointTrajectory(joint_names=NAMES, points=[JointTrajectoryPoint(
@@ -173,22 +182,15 @@ def test_a_new_goal_preempts_the_running_one_without_a_jump(fjt, client):
 
 def test_cancel_is_a_controlled_stop(fjt, client):
     states = client.collect(JointState, "/dexter/joint_states")
-    statuses = status_log(client)
+    statuses = motion_statuses(client)
     q0 = measured(client)
-    run = fjt.send(fjt.goal(moveit_style_trajectory(NAMES, q0, q0 + 3 * OFFSET, 4.0)))
-    wait_until(lambda: len(run.feedback) > 60, 60, what="the goal under way")
+    run = goal_under_way(fjt, q0, 60)
     response = fjt.cancel(run)
     assert len(response.goals_canceling) == 1
     run.wait()
     assert run.status == GoalStatus.STATUS_CANCELED
     assert run.result.error_code == Result.SUCCESSFUL and "controlled stop" in run.result.error_string
-    # When the stop happened, in sim time: the controller's STOPPED status, not the newest state this client
-    # has taken, which on a loaded machine can lag the simulation by a second and more.
-    stopped_at = stamp_s(ended(statuses, MotionStatus.STOPPED))
-    assert stopped_at > stamp_s(states[0])  # stamped with the sim time of the stop, not 0
-    wait_until(lambda: stamp_s(states[-1]) > stopped_at + 2.0, 60, what="2 s of sim time")
-    late = np.array([m.position for m in states if stamp_s(m) > stopped_at + 1.0])
-    assert np.degrees(np.ptp(late, axis=0)).max() < 0.01  # at rest and holding
+    late = held_after_the_stop(states, statuses)
     travelled = np.abs(late[-1] - q0)
     assert np.all(travelled < 3 * np.abs(OFFSET) - math.radians(1.0))  # stopped short of the goal
     go_home(client)
@@ -196,10 +198,9 @@ def test_cancel_is_a_controlled_stop(fjt, client):
 
 def test_a_late_cancel_of_a_preempted_goal_leaves_the_newer_one_and_its_own_cancel_stops_it(fjt, client):
     states = client.collect(JointState, "/dexter/joint_states")
-    statuses = status_log(client)
+    statuses = motion_statuses(client)
     q0 = measured(client)
-    first = fjt.send(fjt.goal(moveit_style_trajectory(NAMES, q0, q0 + 3 * OFFSET, 4.0)))
-    wait_until(lambda: len(first.feedback) > 40, 60, what="the first goal under way")
+    first = goal_under_way(fjt, q0, 40)
     # Its only point at 6 s: reached from wherever the arm is.
     target = q0 - 2 * OFFSET
     second = fjt.send(fjt.goal(JointTrajectory(joint_names=NAMES, points=[_point(target, 6.0)])))
@@ -213,12 +214,9 @@ def test_a_late_cancel_of_a_preempted_goal_leaves_the_newer_one_and_its_own_canc
     assert len(fjt.cancel(second).goals_canceling) == 1
     assert second.wait().status == GoalStatus.STATUS_CANCELED, second.result.error_string
     assert second.result.error_code == Result.SUCCESSFUL and "controlled stop" in second.result.error_string
-    stopped = ended(statuses, MotionStatus.STOPPED)
-    assert stopped.motion_id == max(s.motion_id for s in statuses)  # the second goal's motion, the newest
-    stopped_at = stamp_s(stopped)
-    wait_until(lambda: stamp_s(states[-1]) > stopped_at + 2.0, 60, what="2 s of sim time")
-    late = np.array([m.position for m in list(states) if stamp_s(m) > stopped_at + 1.0])
-    assert np.degrees(np.ptp(late, axis=0)).max() < 0.01  # at rest and holding
+    late = held_after_the_stop(states, statuses)
+    # The second goal's motion (the newest) was stopped.
+    assert ended(statuses, MotionStatus.STOPPED).motion_id == max(s.motion_id for s in statuses)
     assert np.degrees(np.abs(late[-1] - target)).max() > 1.0  # short of the second goal's target
     go_home(client)
 
@@ -324,10 +322,9 @@ def test_the_stop_service_ends_a_goal(fjt, client):
 
 def test_a_preempting_goal_the_planner_refuses_stops_the_arm_in_a_controlled_way(fjt, client):
     states = client.collect(JointState, "/dexter/joint_states")
-    statuses = status_log(client)
+    statuses = motion_statuses(client)
     q0 = measured(client)
-    first = fjt.send(fjt.goal(moveit_style_trajectory(NAMES, q0, q0 + 3 * OFFSET, 4.0)))
-    wait_until(lambda: len(first.feedback) > 40, 60, what="the first goal under way")
+    first = goal_under_way(fjt, q0, 40)
     # Valid points, but the cubic through them leaves J7's limit after the first one: the planner refuses.
     edge = MODEL.home.copy()
     edge[7] = MODEL.limits.upper[7]
@@ -338,13 +335,7 @@ def test_a_preempting_goal_the_planner_refuses_stops_the_arm_in_a_controlled_way
     assert first.wait().result.error_code == Result.INVALID_GOAL and "preempted" in first.result.error_string
     assert second.status == GoalStatus.STATUS_ABORTED and second.result.error_code == Result.INVALID_GOAL
     assert "between points 0 and 1 takes J7 to" in second.result.error_string
-    # When the stop happened, in sim time: the controller's STOPPED status, not the newest state this client
-    # has taken, which on a loaded machine can lag the simulation by a second and more.
-    stopped_at = stamp_s(ended(statuses, MotionStatus.STOPPED))
-    assert stopped_at > stamp_s(states[0])  # stamped with the sim time of the stop, not 0
-    wait_until(lambda: stamp_s(states[-1]) > stopped_at + 2.0, 60, what="2 s of sim time")
+    held_after_the_stop(states, statuses)
     positions = np.array([m.position for m in states])
     assert np.degrees(np.abs(np.diff(positions, axis=0))).max() < 0.3  # no jump
-    late = np.array([m.position for m in states if stamp_s(m) > stopped_at + 1.0])
-    assert np.degrees(np.ptp(late, axis=0)).max() < 0.01  # at rest and holding
     go_home(client)
