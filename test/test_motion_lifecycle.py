@@ -155,3 +155,29 @@ def test_a_stale_final_hold_after_a_trip_is_dropped_as_the_old_motions(servo):
     assert not gate.apply(command(record.motion_id, gate.latest_state_ns, held, mode=JointCommand.MODE_HOLD, samples=1))
     assert gate.drops.count(reason=DropReason.OLD_MOTION) == 1 and gate.last_stamp_ns == 0
     assert core.lifecycle.take_applied_final_hold() == 0
+
+
+def test_a_command_taken_after_its_motion_ended_as_planned_is_not_watched():
+    # The gate checked the command against the book just before the final status closed the motion: it reaches
+    # the core after the end. No brake, no watchdog for it; the same commands of a running motion are watched.
+    for motion_id, watched in ((7, False), (8, True)):
+        core = DriverCore(MODEL)
+        try:
+            q = core.measurement().position
+            offsets = 0.004 * np.arange(10)
+
+            def send():
+                assert core.command(core.time, offsets, np.tile(q, 10), np.zeros(10 * N), np.zeros(10 * N),
+                                    motion_id) is None
+                for _ in range(4):
+                    core.step()
+
+            send()
+            core.lifecycle.closed(7, MotionState.SUCCEEDED, accepted=True)
+            core.step()  # the end is seen while the first command runs
+            send()  # then the late command is taken
+            for _ in range(100):  # past the 36 ms horizon and the 20 ms timeout
+                core.step()
+            assert core.braking is watched and core.watchdog_tripped is watched
+        finally:
+            core.close()

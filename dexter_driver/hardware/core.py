@@ -23,9 +23,8 @@ Either way a :class:`Measurement` holds what the real driver could know (the
 encoder values) and, apart, the true link state of the simulation (ground
 truth, which the real arm cannot measure).
 
-How each motion ended (and so which of its commands the core still takes) is
-the :class:`~.lifecycle.MotionLifecycle`'s, shared with the motion book; its
-lock is the core's hand-over lock.
+How each motion ended (which of its commands the core still takes) is the
+:class:`~.lifecycle.MotionLifecycle`'s; its lock is the core's hand-over lock.
 """
 
 import numpy as np
@@ -127,8 +126,8 @@ class DriverCore:
         # The newest command of a motion: when to brake without a newer one, when the watchdog trips.
         self._brake_at = None
         self._commanded_until = None
-        #: The motion whose command the reference follows (or followed last).
-        self._command_motion = 0
+        #: The motion whose command the reference follows (or followed last); the planned ends looked at.
+        self._command_motion = self._planned_ends_seen = 0
         self.braking = False
         self._zeros = [0.0] * self.n
         self.reset(model.home)
@@ -225,9 +224,8 @@ class DriverCore:
     def hold(self, position=None, motion_id=0, ends=0):
         """Hold ``position`` (rad, validated against the limits) or, by default, the measured position.
 
-        ``motion_id``: the motion whose command this is (refused once that motion was ended by
-        :meth:`stop` or another hold, or its watchdog tripped); ``ends``: the motion this hold ends
-        (see :meth:`stop`).
+        ``motion_id``: the motion whose command this is (refused once that motion was ended by :meth:`stop`
+        or another hold, or its watchdog tripped); ``ends``: the motion this hold ends (see :meth:`stop`).
         Returns None when accepted, else the :class:`~.lifecycle.Refusal`.
         """
         if position is not None:
@@ -278,6 +276,8 @@ class DriverCore:
                 self._commanded_until = horizon.end_time
                 self._brake_at = horizon.end_time if self.brake_after is None else min(
                     horizon.stamp + self.brake_after, horizon.end_time)
+                if self.lifecycle.ended_as_planned(horizon.motion_id):  # a command in flight at its motion's end
+                    self._forget_commands()
             case Stop():
                 self._forget_commands()
                 m = self._measurement
@@ -333,10 +333,9 @@ class DriverCore:
     def step(self):
         """Run one control period; returns the measurement taken at its start.
 
-        The values travel as lists of floats from the encoders to the torques: on eight joints that is
-        several times cheaper than numpy. The cable arm (see the module) reads its motor encoders and
-        decouples them, adds the motor friction compensation and drives the links through its
-        transmissions; the rigid arm reads the links and torques them directly.
+        The values travel as lists of floats (on eight joints several times cheaper than numpy). The cable
+        arm decouples its motor encoders, adds the motor friction compensation and drives the links through
+        its transmissions (see the module); the rigid arm reads and torques the links directly.
         """
         t = self.time
         drive = self.drive
@@ -366,10 +365,11 @@ class DriverCore:
         if self._slot.pending is not None:  # unlocked peek: a new command is at worst seen one step later
             self._take_pending(q_meas)
         if self._commanded_until is not None and not self.braking \
-                and self.lifecycle.ended_as_planned(self._command_motion):
-            # The motion ended as planned: the reference is left as it is (the controller's final hold is
-            # what the arm holds, applied at the step its stamp fixes, whenever the end was booked).
-            self._forget_commands()
+                and self._planned_ends_seen != self.lifecycle.planned_ends:  # unlocked peek, as above
+            self._planned_ends_seen = self.lifecycle.planned_ends
+            if self.lifecycle.ended_as_planned(self._command_motion):
+                # No more commands due: the controller's final hold, applied at the step its stamp fixes, holds.
+                self._forget_commands()
         horizon = self._horizon
         if horizon is not None:
             if horizon.hold_after:

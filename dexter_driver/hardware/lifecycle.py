@@ -75,6 +75,9 @@ class MotionLifecycle:
         self._tripped = 0
         self._ended_by_driver = 0
         self._ended_as_planned = 0
+        #: How many motions ended as planned so far: the servo loop peeks at it, without the lock, every step
+        #: (a new end is then at worst seen one step later) and asks :meth:`ended_as_planned` when it changed.
+        self.planned_ends = 0
         #: The motion whose final hold was applied or given up on last.
         self._final_hold = 0
         #: The motion whose final hold was applied since the servo loop last looked (0: none).
@@ -109,6 +112,7 @@ class MotionLifecycle:
             self._closed = ClosedMotion(int(motion_id), state, bool(accepted))
             if state in PLANNED_ENDS:
                 self._ended_as_planned = int(motion_id)
+                self.planned_ends += 1
 
     def last_closed(self):
         """The :class:`ClosedMotion` the book closed last."""
