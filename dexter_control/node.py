@@ -2,7 +2,6 @@
 
 import math
 import sys
-from collections import OrderedDict
 
 import numpy as np
 from rclpy.node import Node
@@ -10,8 +9,8 @@ from diagnostic_msgs.msg import DiagnosticArray
 from sensor_msgs.msg import JointState
 
 from dexter_common import topics
-from dexter_common.conversions import float_array, stamp_to_ns, tolerances_from_msg
-from dexter_common.drops import DropCounter, DropReason, drops_status
+from dexter_common.conversions import float_array, stamp_to_ns, tolerances_from_msg, trajectory_points
+from dexter_common.drops import DropCounter, drops_status
 from dexter_common.parameters import declare_all, declare_config
 from dexter_common.runner import run_node
 from dexter_interfaces.msg import JointCommand, MotionRequest, MotionStatus, PlannedTrajectory
@@ -21,6 +20,7 @@ from dexter_model.trajectory_goal import resolve_tolerances
 
 from .dynamics import DynamicsModel
 from .messages import command_message
+from .pairing import MotionPairing, Received
 from .plausibility import PublisherWatch, StateHistory
 from .settings import ControllerSettings
 from .tracking import Tracker
@@ -31,8 +31,8 @@ HISTORY_NS = 2_000_000_000
 DRIVER_GAP_NS = 1_000_000_000
 #: How far a request's start may lie from the measured joint state it was made at, deg.
 START_TOLERANCE_DEG = 0.05
-#: Requested motions and early trajectories remembered.
-KEPT_MOTIONS = 8
+#: The topic of each kind of message the pairing drops.
+DROP_TOPICS = {Received.REQUEST: topics.MOTION_REQUEST, Received.TRAJECTORY: topics.PLANNED_TRAJECTORY}
 
 
 class ControllerNode(Node):
@@ -47,16 +47,11 @@ class ControllerNode(Node):
         self.tracker = Tracker.from_settings(self.model, self.dynamics, p)
         self.min_spacing_ns = int(1e9 / p.rate_hz) - 1000
         self.last_update_ns = None
-        self.last_motion_id = 0
         self.latest_state = None
-        self.start_after_ns = 0
         self.drops = DropCounter()
-        self.history = StateHistory(span_ns=HISTORY_NS, tolerance=math.radians(START_TOLERANCE_DEG),
-                                    max_velocity=self.model.limits.velocity, driver_gap_ns=DRIVER_GAP_NS)
-        # Motions whose consistent request has been seen (id -> stamp), and trajectories that came first.
-        self.requested = OrderedDict()
-        self.early_trajectories = OrderedDict()
-        self.unchecked = OrderedDict()
+        self.pairing = MotionPairing(StateHistory(
+            span_ns=HISTORY_NS, tolerance=math.radians(START_TOLERANCE_DEG),
+            max_velocity=self.model.limits.velocity, driver_gap_ns=DRIVER_GAP_NS))
         self.command_pub = self.create_publisher(JointCommand, topics.JOINT_COMMAND, topics.RELIABLE)
         self.status_pub = self.create_publisher(MotionStatus, topics.MOTION_STATUS, topics.STATUS)
         self.create_subscription(PlannedTrajectory, topics.PLANNED_TRAJECTORY, self._on_trajectory, topics.RELIABLE)
@@ -75,22 +70,44 @@ class ControllerNode(Node):
         self.get_logger().warning(f"{topic} dropped: {reason.value} ({detail})", throttle_duration_sec=1.0)
 
     def _on_trajectory(self, msg):
-        # A repeated motion id is the same motion planned again (the driver re-sends unanswered requests).
-        if not msg.success or msg.motion_id == self.last_motion_id:
+        if msg.success:
+            self._apply(self.pairing.trajectory(msg.motion_id, stamp_to_ns(msg.stamp), msg))
+
+    def _on_request(self, msg):
+        if msg.type == MotionRequest.TYPE_STOP:
+            status = self.tracker.stop(msg.motion_id)
+            if status is not None:
+                self._publish_status(status, msg.stamp)
             return
-        if msg.motion_id not in self.requested:
-            # Its request may still be on its way (another writer): kept until it comes, then started.
-            self.early_trajectories[msg.motion_id] = msg
-            while len(self.early_trajectories) > KEPT_MOTIONS:
-                _, dropped = self.early_trajectories.popitem(last=False)
-                self._drop(topics.PLANNED_TRAJECTORY, DropReason.UNREQUESTED_MOTION, f"motion {dropped.motion_id}")
-            return
-        self.last_motion_id = msg.motion_id
-        points = msg.trajectory.points
-        times = np.array([pt.time_from_start.sec + 1e-9 * pt.time_from_start.nanosec for pt in points])
-        Q = np.array([pt.positions for pt in points])
-        QD = np.array([pt.velocities for pt in points])
-        QDD = np.array([pt.accelerations for pt in points])
+        self._apply(self.pairing.request(msg.motion_id, stamp_to_ns(msg.stamp), msg.start_position))
+
+    def _apply(self, pairing, state=None):
+        """Act on what a message changed, then track ``state`` (a joint state just received).
+
+        Without one, the newest state received is tracked when a motion has started: the motion starts at
+        the first state after its request, and when its trajectory comes after that state, the state is
+        answered now (in fast mode the driver waits for its command). A state the preempted motion has
+        answered already is tracked, so that the motion's time starts there whatever the order of arrival,
+        but gets no second command.
+        """
+        for dropped in pairing.dropped:
+            self._drop(DROP_TOPICS[dropped.received], dropped.reason,
+                       f"motion {dropped.motion_id}" + (f": {dropped.detail}" if dropped.detail else ""))
+        if pairing.abandoned:
+            if self.tracker.active:
+                self.get_logger().warning(f"motion {self.tracker.motion.motion_id} abandoned: joint_states "
+                                          "come from a new driver (it was restarted)")
+            self.tracker.abandon()
+        for trajectory in pairing.started:
+            self._start(trajectory)
+        if state is None and pairing.started:
+            state = self.latest_state
+        if state is not None:
+            self._track(state)
+
+    def _start(self, msg):
+        """Start tracking the planned trajectory ``msg`` (its request has been seen)."""
+        points = trajectory_points(msg.trajectory)
         cartesian = msg.type in (MotionRequest.TYPE_CARTESIAN, MotionRequest.TYPE_CARTESIAN_J0)
         tolerances = start_time = None
         try:
@@ -101,9 +118,10 @@ class ControllerNode(Node):
                                                 tolerances_from_msg(msg.tolerances, self.model.n))
                 start_ns = stamp_to_ns(msg.trajectory.header.stamp)
                 start_time = start_ns * 1e-9 if start_ns else None
-            preempted, accepted = self.tracker.start(msg.motion_id, cartesian, times, Q, QD, QDD,
-                                                     j0_fixed=msg.type == MotionRequest.TYPE_CARTESIAN_J0,
-                                                     tolerances=tolerances, start_time=start_time)
+            preempted, accepted = self.tracker.start(
+                msg.motion_id, cartesian, points.times, *(points.matrix(name) for name in
+                                                          ("positions", "velocities", "accelerations")),
+                j0_fixed=msg.type == MotionRequest.TYPE_CARTESIAN_J0, tolerances=tolerances, start_time=start_time)
         except ValueError as error:
             rejected = MotionStatus(motion_id=msg.motion_id, state=MotionState.REJECTED,
                                     error_code=ErrorCode.INVALID_GOAL,
@@ -115,69 +133,27 @@ class ControllerNode(Node):
             if status is not None:
                 self._publish_status(status, msg.stamp)
         self.last_update_ns = None
-        # The motion starts at the first state sampled after its request: the request carries a state the
-        # controller may or may not have received before this trajectory, and starting there or at the
-        # next one would depend on the order of arrival. In fast mode the driver waits at that state.
-        self.start_after_ns = stamp_to_ns(msg.stamp) + 1
-        if self.latest_state is not None:
-            self._on_state(self.latest_state)
-
-    def _on_request(self, msg):
-        if msg.type == MotionRequest.TYPE_STOP:
-            status = self.tracker.stop(msg.motion_id)
-            if status is not None:
-                self._publish_status(status, msg.stamp)
-            return
-        mismatch = self.history.mismatch(stamp_to_ns(msg.stamp), msg.start_position)
-        if mismatch is None:  # made after the newest state received: checked when the next one comes
-            self.unchecked[msg.motion_id] = msg
-            while len(self.unchecked) > KEPT_MOTIONS:
-                _, dropped = self.unchecked.popitem(last=False)
-                self._drop(topics.MOTION_REQUEST, DropReason.FUTURE_STAMP, f"motion {dropped.motion_id}")
-            return
-        if mismatch:
-            self._drop(topics.MOTION_REQUEST, DropReason.START_MISMATCH, f"motion {msg.motion_id}: {mismatch}")
-            return
-        self.requested[msg.motion_id] = stamp_to_ns(msg.stamp)
-        while len(self.requested) > KEPT_MOTIONS:
-            self.requested.popitem(last=False)
-        early = self.early_trajectories.pop(msg.motion_id, None)
-        if early is not None:
-            self._on_trajectory(early)
-
-    def _abandon(self, why):
-        """The driver of the tracked motion is gone: forget the motion, send nothing for it."""
-        if self.tracker.active:
-            self.get_logger().warning(f"motion {self.tracker.motion.motion_id} abandoned: {why}")
-        self.tracker.abandon()
-        self.last_motion_id = 0
-        self.requested.clear()
-        self.early_trajectories.clear()
-        self.unchecked.clear()
 
     def _watch_state_publishers(self):
         self.state_writers.lost(self.state_sub.get_publisher_count())
 
     def _on_state(self, msg):
         self.latest_state = msg
-        stamp_ns = stamp_to_ns(msg.header.stamp)
         new_driver = self.state_writers.state(self.state_sub.get_publisher_count())
-        if new_driver:
-            self.history.clear()
-        if self.history.add(stamp_ns, msg.position) or new_driver:
-            self._abandon("joint_states come from a new driver (it was restarted)")
-        for motion_id in [k for k, request in self.unchecked.items() if stamp_to_ns(request.stamp) <= stamp_ns]:
-            self._on_request(self.unchecked.pop(motion_id))
-        if not self.tracker.active:
+        self._apply(self.pairing.state(stamp_to_ns(msg.header.stamp), msg.position, new_driver), msg)
+
+    def _track(self, msg):
+        """One tracker step at the joint state ``msg``, if the running motion is tracked there."""
+        stamp_ns = stamp_to_ns(msg.header.stamp)
+        if not self.tracker.active or not self.pairing.tracks(stamp_ns):
             return
-        if stamp_ns < self.start_after_ns:
-            return
-        if self.last_update_ns is not None and 0 < stamp_ns - self.last_update_ns < self.min_spacing_ns:
+        # Decimation to rate_hz; a state this motion has been updated at already is not tracked twice.
+        if self.last_update_ns is not None and 0 <= stamp_ns - self.last_update_ns < self.min_spacing_ns:
             return
         motion_id = self.tracker.motion.motion_id
         command, status = self.tracker.update(stamp_ns * 1e-9, np.asarray(msg.position), np.asarray(msg.velocity))
         self.last_update_ns = stamp_ns
-        if command is not None:
+        if command is not None and self.pairing.answer(stamp_ns):
             self.command_pub.publish(command_message(command, motion_id, msg.header.stamp))
         if status is not None:
             self._publish_status(status, msg.header.stamp)

@@ -1,19 +1,25 @@
-"""Lockstep in fast mode: the controller answers every state of a motion, the first one included.
+"""Lockstep in fast mode: the controller answers every state of a motion, the first one included, once.
 
 The controller starts a motion at the first state after the state its request carries. A request made
 while the simulation idles (``fast_idle_rtf`` > 0) may carry the very state the servo loop has just
 published; the loop must not wait for a command of that state, which never comes (it would step past it
-only after ``lockstep_timeout``, counted in /diagnostics as ``lockstep_timeouts``).
+only after ``lockstep_timeout``, counted in /diagnostics as ``lockstep_timeouts``). A trajectory that
+arrives after its motion's first state has that state answered then; when the motion it preempts has
+answered it already, the state gets no second command (the driver would drop it as ``stale_stamp``).
 """
 
 import time
 
 import numpy as np
+from action_msgs.msg import GoalStatus
 from diagnostic_msgs.msg import DiagnosticArray
 
+from dexter_common.conversions import duration_to_seconds
+from dexter_interfaces.srv import ReadArmQ
 from dexter_model import RobotModel
 from dexter_testing.client import diagnostic_values, wait_until
 from dexter_testing.suite import Suite, move_arm_q
+from fjt_client import TrajectoryClient, duration_msg, moveit_style_trajectory
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
@@ -37,6 +43,38 @@ def test_moves_requested_while_idling_get_every_state_answered(ros, client):
 
         wait_until(lambda: report_after_the_moves() is not None, 30, what="a driver diagnostics report after the moves")
         assert report_after_the_moves()["lockstep_timeouts"] == "0", report_after_the_moves()
+        # One command a state: none came second for a state already answered (the driver drops those as stale).
+        assert "dropped joint_command stale_stamp" not in report_after_the_moves(), report_after_the_moves()
         assert report_after_the_moves()["servo_kernel"] == "c", "the driver runs the compiled servo kernel"
+    finally:
+        suite.stop()
+
+
+def test_a_preempting_goal_sends_no_second_command_for_a_state(ros, client):
+    suite = Suite(driver_params={"lockstep_timeout": 10.0})
+    try:
+        suite.wait_ready(client)
+        diagnostics = client.collect(DiagnosticArray, "/diagnostics")
+        fjt = TrajectoryClient(client)
+        q0 = np.radians(client.call(ReadArmQ, "/dexter/read_arm_q").q)
+        offset = np.radians([10.0, -5.0, 8.0, 4.0, 6.0, -5.0, -7.0, 4.0])
+        first = fjt.send(fjt.goal(moveit_style_trajectory(MODEL.joint_names, q0, q0 + 2 * offset, 3.0)))
+        wait_until(lambda: len(first.feedback) > 20, 60, what="the first goal under way")
+        # The preempting goal's trajectory reaches the controller after its first state, which the running
+        # goal's motion has answered: the driver steps on while the planner works through 1000 points (the
+        # first at 0.5 s, reached from the measured state).
+        q1 = np.radians(client.call(ReadArmQ, "/dexter/read_arm_q").q)
+        home = moveit_style_trajectory(MODEL.joint_names, q1, MODEL.home, 2.0, points=1000)
+        for point in home.points:
+            point.time_from_start = duration_msg(0.5 + duration_to_seconds(point.time_from_start))
+        second = fjt.send(fjt.goal(home)).wait()
+        first.wait()
+        assert first.status == GoalStatus.STATUS_ABORTED and "preempted" in first.result.error_string
+        assert second.status == GoalStatus.STATUS_SUCCEEDED, second.result.error_string
+        seen = len(diagnostics)
+        wait_until(lambda: any(map(diagnostic_values, diagnostics[seen:])), 30, what="a driver diagnostics report")
+        report = next(v for v in map(diagnostic_values, diagnostics[seen:]) if v is not None)
+        assert report["lockstep_timeouts"] == "0", report
+        assert "dropped joint_command stale_stamp" not in report, report
     finally:
         suite.stop()
