@@ -1,35 +1,40 @@
-"""Real-time factor of the whole suite through ROS in fast mode (lockstep driver <-> controller).
+"""Real-time factor of the whole suite in fast mode (lockstep driver <-> controller), against the transport floor.
 
-Starts ``dexter_driver --ros-args -p mode:=fast``, ``dexter_planner`` and
-``dexter_controller`` from ``.venv/bin`` as subprocesses (``dexter_testing.suite.Suite``), with
-``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` (forced: DDS never leaves
-loopback; ``ROS_STATIC_PEERS`` and DDS profile variables are removed from the
-environment) and a private ``ROS_DOMAIN_ID`` from 60-80 (the first one, in
-random order, on which no ROS node is seen; ``--domain`` to force one).
-A client node spinning in a background thread moves the arm home once (the
-driver's discovery of the other nodes settles), then calls
-``/dexter/move_arm_q`` (``wait: true``) for a few moves and measures, per
-move:
+In one run, in a private ``ROS_DOMAIN_ID`` from 60-80 (the first one, in
+random order, on which no ROS node is seen; ``--domain`` to force one) with
+``ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST`` (forced; ``ROS_STATIC_PEERS`` and
+DDS profile variables removed):
 
-- sim time elapsed during the motion: the span of the ``/dexter/joint_states``
-  header stamps (sim time in fast mode) received during the call, from the
-  motion's start state to its terminal status (the driver pauses the
-  simulation while the planner works; after the terminal status the idle
-  driver runs on at ``fast_idle_rtf`` until the answer is delivered, which
-  is left out of the sim time but stays in the wall time);
-- the same from the ``motion_status`` stamps (ACCEPTED -> terminal), as a
-  cross-check (``--no-observer``: the only source, no joint_states
-  subscription, to see what observing costs);
-- wall time of the service call;
-- real-time factor = sim time / wall time of the call (target >= 2x); and
-  the motion-only factor (stamp span over the receive-time span of those
-  joint_states, without the planning and answer latency);
-- CPU seconds of each node per sim second (from /proc).
+1. **The floor** (:mod:`dexter_testing.transport_floor`): two bare processes
+   do the lockstep's exchange with no work, an 8-joint JointState out and a
+   JointCommand of the controller's size back, each waited for, at the suite's
+   QoS; by wait sets and raw bytes (the fastest rclpy allows) and by
+   ``spin_once`` and messages (the executor path). Round trip median / p90 and
+   the real-time factor it allows at the 4 ms state period (period / round trip).
+2. **The suite**, once per transmission (driver ``transmission:=rigid`` and
+   ``cable``; ``dexter_testing.suite.Suite``): after a first move home,
+   ``move_arm_q``, ``move_arm_c`` and ``move_arm_c7`` moves from home and back
+   (``_suite_run``), each measured: sim time of the motion (joint_states stamps
+   from its accepted status to its terminal one; motion_status stamps as a
+   cross-check), wall time of the call, RTF = sim / wall (the driver pauses the
+   simulation while the planner works, and after the terminal status runs on
+   at ``fast_idle_rtf`` until the answer is delivered: both stay in the wall
+   time) and the motion-only RTF (stamp span over receive span of the motion's
+   joint_states). Per move kind: the median RTF over its moves, its ratio to
+   the floor's, and the verdict (>= 10x).
+3. **Per cycle** (``_cycle``): where one state period's wall time goes. The
+   legs from the DDS source timestamps of joint_states and joint_command seen
+   by the bench (over the measured moves); the parts from py-spy samples of
+   the driver's loop thread and the controller's executor during one extra
+   joint move (not counted above; ``--no-profile`` to skip); the hops are what
+   the legs leave.
+4. **Totals**: CPU s of each node per sim s over the measured moves (from
+   /proc; target <= 0.05), with the load averages at the start and the end.
 
-Every process is stopped at the end (SIGINT, then SIGKILL of its own
-process group), also on errors and Ctrl-C.
+Every process is stopped at the end (SIGINT, then SIGKILL of its own process
+group), also on errors and Ctrl-C.
 
-Run: ``.venv/bin/python bench/bench_suite_rtf.py [--quick] [--no-observer] [--domain N]``.
+Run: ``.venv/bin/python bench/bench_suite_rtf.py [--quick] [--no-profile] [--no-command-observer] [--domain N]``.
 """
 
 import argparse
@@ -41,161 +46,176 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _report import table  # noqa: E402
+from _cycle import CONTROLLER_CYCLE, DRIVER_CYCLE, load_line, mean_us, median_us  # noqa: E402
+from _report import pct, table  # noqa: E402
+from _suite_run import KINDS, STATE_PERIOD_NS, run  # noqa: E402
 
-from dexter_testing.client import RosClient, stamp_ns, wait_until  # noqa: E402
+from dexter_testing import transport_floor  # noqa: E402
 from dexter_testing.environment import BENCH_DOMAINS, isolate  # noqa: E402
-from dexter_testing.suite import Suite, move_arm_q  # noqa: E402
 
-TARGET_RTF = 2.0
+TARGET_RTF = 10.0
+TARGET_CPU_S_PER_SIM_S = 0.05
+TRANSMISSIONS = ("rigid", "cable")
+PERIOD_US = STATE_PERIOD_NS * 1e-3
 
-# Joint moves (deg, velocity); every series starts and ends at home.
-HOME = [0, 0, 60, 0, 60, 0, 45, 0]
-MOVES = [
-    ([90, 30, -40, 60, 10, 45, -30, 20], 1.0),
-    (HOME, 1.0),
-    ([-60, -20, 30, -45, 80, -30, 60, -40], 0.5),
-    (HOME, 0.5),
-    ([20, 25, 50, 30, 45, -20, 35, 10], 1.0),
-    (HOME, 1.0),
-]
-QUICK_MOVES = [MOVES[0], MOVES[1]]
+
+def f(value, digits=1):
+    """A figure, or ``-`` when there is none."""
+    return "-" if value is None or value != value else f"{value:.{digits}f}"
+
+
+def floor_section(rounds):
+    """Measure and print the floor; returns ``{path: ping figures}``."""
+    rows, floors = [], {}
+    for path in ("raw", "executor"):
+        ping, echo = transport_floor.measure(path, rounds)
+        floors[path] = ping
+        rt = ping["round_trip_us"]
+        rows.append([path, ping["rounds"], ping["lost"], f(rt["median"]), f(rt["p90"]), f(rt["p99"]),
+                     f(PERIOD_US / rt["median"], 2), f(PERIOD_US / rt["p90"], 2),
+                     f(echo["turnaround_us"]["median"]), f(ping["cpu_us_per_round"]),
+                     f(echo["cpu_us_per_answer"])])
+        command_bytes = echo["command_bytes"]
+    print(f"== The floor: 8-joint JointState out, JointCommand of {command_bytes} bytes back (the controller's "
+          "horizon), each waited for; suite QoS; no work ==")
+    print(table(["path", "round trips", "lost", "median us", "p90 us", "p99 us", "RTF allowed (median)",
+                 "RTF allowed (p90)", "echo take->published us", "driver-end CPU us/round",
+                 "controller-end CPU us/round"], rows))
+    print("(raw: wait sets without an executor, serialised bytes published and taken; executor: spin_once, "
+          "messages deserialised and published as objects; RTF allowed = 4 ms / round trip; echo take->published: "
+          "raw: take to publish returned, executor: the callback only)")
+    return floors
+
+
+def moves_section(result):
+    """Print one transmission's moves."""
+    rows = []
+    for i, m in enumerate(result.moves):
+        rows.append([i + 1, m.move.kind, m.move.label, "ok" if m.ok else "FAILED", f(m.planned_s, 3), f(m.sim_s, 3),
+                     f(m.sim_status_s, 3), f(m.wall_s, 3), f(m.rtf, 2), f(m.motion_rtf, 2), m.states])
+    print(f"== The suite, transmission {result.transmission}: up and a first move home in "
+          f"{result.startup_s:.1f} s wall ==")
+    print(table(["#", "kind", "move", "result", "planned s", "sim s (joint_states)", "sim s (status)",
+                 "wall s (call)", "RTF", "RTF motion only", "states rx"], rows, "lll" + "r" * 8))
+    for i, m in enumerate(result.moves):
+        if not m.ok:
+            print(f"  ! move {i + 1}: {m.message}")
+    print(f"(shutdown: {result.shutdown})")
+
+
+def cycle_section(result):
+    """Print where one state period goes, for one transmission."""
+    legs = [leg for m in result.moves if m.ok for leg in m.legs]
+    period, controller_leg, driver_leg = ([leg[i] for leg in legs] for i in range(3))
+    mean_period = mean_us(period)
+    driver, controller = result.profile.get("driver"), result.profile.get("controller")
+
+    def parts(profile, names):
+        return {name: (profile.get(name, 0.0) if profile else None) for name in names}
+
+    def remainder(total, values):
+        return None if None in values else total - sum(values)
+
+    driver_parts, controller_parts = parts(driver, DRIVER_CYCLE), parts(controller, CONTROLLER_CYCLE)
+    waiting = remainder(mean_period, driver_parts.values())
+    # The controller's work on the state path (its other callbacks do not hold up the lockstep).
+    busy = [v for k, v in controller_parts.items() if k != "other callbacks"]
+    hops = remainder(waiting, busy) if waiting is not None else None
+    hop_state = remainder(mean_us(controller_leg), busy)
+    hop_command = remainder(hops, [hop_state]) if hops is not None and hop_state is not None else None
+    spread = [f(median_us(period)), f(pct(period, 90) * 1e-3)]
+    rows = [["state period (wall), during the motions", f(mean_period), *spread,
+             "source timestamps: state k+1 written - state k written"]]
+    rows += [[f"  driver {name}" + (" (4 servo steps)" if name == "steps" else ""), f(value), "", "",
+              "py-spy: share of the loop thread's samples x wall per state"] for name, value in driver_parts.items()]
+    rows.append(["  driver waiting for the command", f(waiting), "", "", "period - the driver's parts"])
+    rows += [["    controller " + name, f(value), "", "", "py-spy: share of the executor thread's samples"]
+             for name, value in controller_parts.items() if name != "other callbacks"]
+    rows += [["    two hops (hand-overs), together", f(hops), "", "", "the driver's wait - the controller's parts"],
+             ["      of which joint_states -> controller", f(hop_state), "", "",
+              "controller leg - the controller's parts"],
+             ["      of which joint_command -> driver", f(hop_command), "", "", "the rest"],
+             ["  controller, other callbacks (not waited for)", f(controller_parts["other callbacks"]), "", "",
+              "py-spy: timers, requests, trajectories"],
+             ["controller leg", f(mean_us(controller_leg)), f(median_us(controller_leg)),
+              f(pct(controller_leg, 90) * 1e-3), "source timestamps: command written - state written"],
+             ["driver leg", f(mean_us(driver_leg)), f(median_us(driver_leg)), f(pct(driver_leg, 90) * 1e-3),
+              "source timestamps: next state written - command written"]]
+    print(f"-- per cycle, {result.transmission}: {len(legs)} lockstep periods of the measured moves, us per state "
+          "period --")
+    print(table(["part", "mean us", "median us", "p90 us", "how"], rows, "lrrrl"))
+    print(f"({result.profile_note or 'no profile'}. '-': needs the profile. A part is the wall time its thread "
+          "spent there, waits for a CPU or the GIL included, per state of the sampled stretch; the splits of the "
+          "wait are estimates: parts of the two writers' publishing overlap the other leg)")
+
+
+def summary(results, floors, load_start):
+    """The verdicts: RTF per move kind and transmission against the target and the floor, CPU per node."""
+    floor_rtf = PERIOD_US / floors["raw"]["round_trip_us"]["median"]
+    rows, passed = [], True
+    for result in results:
+        for kind in KINDS:
+            done = [m for m in result.moves if m.move.kind == kind and m.ok]
+            failed = sum(1 for m in result.moves if m.move.kind == kind and not m.ok)
+            rtf = statistics.median([m.rtf for m in done]) if done else float("nan")
+            motion = statistics.median([m.motion_rtf for m in done]) if done else float("nan")
+            ok = bool(done) and not failed and rtf >= TARGET_RTF
+            passed &= ok
+            rows.append([result.transmission, kind, f"{len(done)}/{len(done) + failed}", f(rtf, 2), f(motion, 2),
+                         f(rtf / floor_rtf, 3), f">= {TARGET_RTF:g}x", "PASS" if ok else "FAIL"])
+    print(f"== Summary: RTF per move kind (median over its moves), floor {floor_rtf:.2f}x (raw, median) ==")
+    print(table(["transmission", "kind", "moves ok", "RTF", "RTF motion only", "RTF / floor RTF", "target",
+                 "verdict"], rows))
+    rows = []
+    for result in results:
+        for name, cpu in result.cpu_s.items():
+            per_sim = cpu / result.sim_s if result.sim_s > 0 else float("nan")
+            ok = per_sim <= TARGET_CPU_S_PER_SIM_S
+            passed &= ok
+            rows.append([result.transmission, name, f(per_sim, 3),
+                         f(cpu / result.wall_s, 3) if result.wall_s > 0 else "-",
+                         f"<= {TARGET_CPU_S_PER_SIM_S:g}", "PASS" if ok else "FAIL"])
+    print()
+    print(table(["transmission", "node", "CPU s per sim s", "CPU s per wall s of the calls", "target", "verdict"],
+                rows))
+    print(f"(machine: {load_start} at the start, {load_line()} at the end)")
+    return passed
 
 
 def main(argv=None):
     parser = argparse.ArgumentParser(description=__doc__.split("\n")[0])
-    parser.add_argument("--quick", action="store_true", help="two moves instead of six")
-    parser.add_argument("--no-observer", action="store_true",
-                        help="do not subscribe to joint_states (sim time from motion_status stamps only), "
-                             "to see what the observer costs")
+    parser.add_argument("--quick", action="store_true",
+                        help="one move out and back per kind, 1000 floor round trips (default: three, 3000)")
+    parser.add_argument("--no-profile", action="store_true", help="no py-spy move (no per-cycle parts)")
+    parser.add_argument("--no-command-observer", action="store_true",
+                        help="no joint_command subscription (no legs; joint_states is still observed)")
+    parser.add_argument("--keep-profiles", type=Path, default=None, metavar="DIR",
+                        help="copy py-spy's collapsed stacks of the profiled moves to DIR")
     parser.add_argument("--domain", type=int, default=None, help="ROS_DOMAIN_ID to use (default: a free one, 60-80)")
+    parser.add_argument("--transmission", choices=TRANSMISSIONS, action="append",
+                        help="only this transmission (repeatable; default both)")
     args = parser.parse_args(argv)
-    moves = QUICK_MOVES if args.quick else MOVES
     wall0 = time.perf_counter()
-
+    load_start = load_line()
     # This process talks DDS too: the same environment as the nodes, before rclpy starts.
     domain = isolate(BENCH_DOMAINS, domain=args.domain, probe=True)
-    import rclpy
-    from sensor_msgs.msg import JointState
-
-    from dexter_interfaces.msg import MotionStatus
-
-    suite = None
-    client = None
-    rows, results, failures = [], [], []
-    try:
-        t_start = time.monotonic()
-        suite = Suite()
-        rclpy.init()
-        client = RosClient("dexter_bench_rtf_client")
-        states = []    # (stamp ns, wall monotonic s)
-        if not args.no_observer:
-            states = client.collect(JointState, "/dexter/joint_states", depth=100, reliable=False,
-                                    transform=lambda m: (stamp_ns(m), time.monotonic()))
-        statuses = client.collect(MotionStatus, "/dexter/motion_status", depth=100,
-                                  transform=lambda m: (m.motion_id, m.state, stamp_ns(m), m.message))
-        suite.wait_ready(client)
-        warm_up = move_arm_q(client, HOME, 1.0, discovery_timeout=30.0)
-        if not warm_up.success:
-            raise RuntimeError(f"the first move (home) failed: {warm_up.message}")
-        startup = time.monotonic() - t_start
-        print(f"Dexter suite real-time factor benchmark: driver mode fast, ROS_DOMAIN_ID={domain}, "
-              f"ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST; suite up and a first move home in {startup:.1f} s wall"
-              + ("; no joint_states subscription (--no-observer)" if args.no_observer else ""))
+    print(f"Dexter suite real-time factor benchmark: driver mode fast, ROS_DOMAIN_ID={domain}, "
+          f"ROS_AUTOMATIC_DISCOVERY_RANGE=LOCALHOST, pid {os.getpid()}; {load_start}")
+    print()
+    floors = floor_section(1000 if args.quick else 3000)
+    results = []
+    for transmission in args.transmission or TRANSMISSIONS:
         print()
-
-        nodes = suite.nodes
-        cpu_total = {name: 0.0 for name in nodes}
-        sim_total = wall_total = 0.0
-        for i, (q, velocity) in enumerate(moves):
-            n_states0, n_status0 = len(states), len(statuses)
-            cpu0 = {name: node.cpu_seconds() for name, node in nodes.items()}
-            w0 = time.monotonic()
-            response = move_arm_q(client, q, velocity, discovery_timeout=0.0)
-            w1 = time.monotonic()
-            cpu1 = {name: node.cpu_seconds() for name, node in nodes.items()}
-            try:  # the last messages in flight
-                wait_until(lambda: any(s[1] >= MotionStatus.SUCCEEDED for s in statuses[n_status0:]), 5.0,
-                           what="the terminal status")
-            except TimeoutError:
-                pass  # reported as nan below
-            time.sleep(0.05)
-            motion = statuses[n_status0:]
-            received = states[n_states0:]
-            wall = w1 - w0
-            accepted = [s for s in motion if s[1] == MotionStatus.ACCEPTED]
-            terminal = [s for s in motion if s[1] >= MotionStatus.SUCCEEDED]
-            sim_st = ((terminal[-1][2] - accepted[0][2]) * 1e-9) if accepted and terminal else float("nan")
-            planned = float("nan")
-            if accepted and accepted[0][3].startswith("trajectory of "):
-                planned = float(accepted[0][3].split()[2])
-            # The motion's joint_states: stamped from the request (the driver publishes the start state again
-            # when the controller accepts) to the terminal status; after it the idle driver runs on at
-            # fast_idle_rtf until the answer is delivered (that wall time stays in the call).
-            start_ns = accepted[0][2] if accepted else -1
-            end_ns = terminal[-1][2] if terminal else 1 << 62
-            window = [st for st in received if st[1] <= w1 and start_ns <= st[0] <= end_ns]
-            sim_js = (window[-1][0] - window[0][0]) * 1e-9 if len(window) >= 2 else float("nan")
-            motion_rtf = float("nan")
-            if len(window) >= 2 and window[-1][1] > window[0][1]:
-                motion_rtf = (window[-1][0] - window[0][0]) * 1e-9 / (window[-1][1] - window[0][1])
-            if args.no_observer:
-                sim_js = sim_st
-            rtf = sim_js / wall
-            if response.success:
-                sim_total += sim_js
-                wall_total += wall
-                for name in cpu_total:
-                    cpu_total[name] += cpu1[name] - cpu0[name]
-            results.append(dict(rtf=rtf, motion_rtf=motion_rtf, ok=response.success))
-            if not response.success:
-                failures.append(f"move {i + 1}: {response.message}")
-            rows.append([i + 1, "[" + " ".join(f"{v:g}" for v in q) + "]", f"{velocity:.1f}",
-                         "ok" if response.success else "FAILED", f"{planned:.3f}", f"{sim_js:.3f}", f"{sim_st:.3f}",
-                         f"{wall:.3f}", f"{rtf:.2f}", f"{motion_rtf:.2f}", len(window)])
-
-        source = "status, no observer" if args.no_observer else "joint_states"
-        print(table(["#", "goal q deg", "vel", "result", "planned s", f"sim s ({source})", "sim s (status)",
-                     "wall s (call)", "RTF", "RTF motion only", "states rx"], rows, "ll" + "r" * 9))
-        for f in failures:
-            print(f"  ! {f}")
+        result = run(transmission, args.quick, profile=not args.no_profile, commands=not args.no_command_observer,
+                     keep_profiles=args.keep_profiles)
+        results.append(result)
+        moves_section(result)
         print()
-        rtfs = [r["rtf"] for r in results if r["ok"]]
-        motion = [r["motion_rtf"] for r in results if r["ok"]]
-        median = statistics.median(rtfs) if rtfs else float("nan")
-        print(table(["figure", "median", "min", "max", "target", "verdict"], [
-            ["real-time factor during motions (sim s / wall s of the call)", f"{median:.2f}",
-             f"{min(rtfs):.2f}" if rtfs else "-", f"{max(rtfs):.2f}" if rtfs else "-", f">= {TARGET_RTF:.0f}x",
-             "PASS" if rtfs and median >= TARGET_RTF and not failures else "FAIL"],
-            ["motion-only RTF (joint_states stamp span / receive span)",
-             f"{statistics.median(motion):.2f}" if motion else "-", f"{min(motion):.2f}" if motion else "-",
-             f"{max(motion):.2f}" if motion else "-", "-", ""],
-        ]))
-        print(f"(verdict on the median; {sum(r >= TARGET_RTF for r in rtfs)}/{len(rtfs)} moves individually "
-              f">= {TARGET_RTF:.0f}x; machine: {os.cpu_count()} CPUs, load average "
-              f"{' '.join(f'{v:.2f}' for v in os.getloadavg())} at the end)")
-        if sim_total > 0:
-            print()
-            print(table(["node", "CPU s per sim s", "CPU s per wall s of the calls"],
-                        [[name, f"{cpu / sim_total:.3f}", f"{cpu / wall_total:.3f}"]
-                         for name, cpu in cpu_total.items()]))
-    except BaseException:
-        for name, node in (suite.nodes.items() if suite is not None else ()):
-            out = node.output().strip()
-            if out:
-                print(f"--- {name} log:\n{out[-3000:]}", file=sys.stderr)
-        raise
-    finally:
-        if client is not None:
-            client.close()
-        if rclpy.ok():
-            rclpy.shutdown()
-        if suite is not None:
-            codes = suite.stop()
-            print("\nshutdown: " + "; ".join(f"{name} exit {code} ({suite.nodes[name].stopped_by})"
-                                             for name, code in codes.items()))
-        print(f"benchmark wall time {time.perf_counter() - wall0:.1f} s")
-    return 0 if not failures else 1
+        cycle_section(result)
+    print()
+    passed = summary(results, floors, load_start)
+    print(f"benchmark wall time {time.perf_counter() - wall0:.1f} s")
+    return 0 if passed else 1
 
 
 if __name__ == "__main__":

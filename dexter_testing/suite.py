@@ -112,6 +112,26 @@ def move_arm_q(client, q_deg, velocity=1.0, wait=True, discovery_timeout=10.0, t
         time.sleep(0.2)
 
 
+def move_arm_c(client, p, elbow_deg, velocity=0.5, wait=True, timeout=120.0):
+    """``move_arm_c``: a straight line to the pose ``p`` (mm, Z-Y-Z deg) with the elbow angle ``elbow_deg``
+    (deg), inverse kinematics on all 8 joints; returns the response. ``velocity``: ratio of the maximum
+    Cartesian speed, (0, 1]; ``wait``: answer at the end of the motion; ``timeout``: wall s for the call."""
+    from dexter_interfaces.srv import MoveArmC
+
+    request = MoveArmC.Request(p=[float(v) for v in p], elbow=float(elbow_deg), velocity=float(velocity), wait=wait)
+    return client.call(MoveArmC, f"{NAMESPACE}/move_arm_c", request, timeout=timeout)
+
+
+def move_arm_c7(client, p, elbow_deg, j0_deg, velocity=0.5, wait=True, timeout=120.0):
+    """``move_arm_c7``: as :func:`move_arm_c`, with J0 driven to ``j0_deg`` (deg) and the inverse kinematics on
+    J1..J7; returns the response."""
+    from dexter_interfaces.srv import MoveArmC7
+
+    request = MoveArmC7.Request(p=[float(v) for v in p], elbow=float(elbow_deg), j0=float(j0_deg),
+                                velocity=float(velocity), wait=wait)
+    return client.call(MoveArmC7, f"{NAMESPACE}/move_arm_c7", request, timeout=timeout)
+
+
 def motion_statuses(client, timeout=30.0):
     """Every motion_status from now on (a list being filled), once the subscription has matched the
     planner's and the controller's publishers."""
