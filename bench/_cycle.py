@@ -13,26 +13,28 @@ Two sources:
   one move (sampling, no change to the nodes), its stacks sorted into the
   parts of the cycle; a part's share of its thread's samples times the wall
   time per state is its time per state. The hops are what the legs leave.
+
+Beside them, the CPU time of each thread of the two nodes (``/proc``): the
+sampled wall time of a part less its CPU is time its thread waited for a CPU
+or the GIL there.
 """
 
 import os
 import shutil
 import statistics
-import struct
 import sys
 import tempfile
 import time
 from collections import Counter
 from pathlib import Path
 
-#: The stamp of a serialised JointState / JointCommand: the first field, after the 4-byte CDR header.
-_STAMP = struct.Struct("<iI")
-_STAMP_OFFSET = 4
+from dexter_testing.transport_floor import raw_stamp_ns
+
 #: py-spy's sampling rate, Hz.
 PROFILE_RATE_HZ = 1000
 
-#: The parts of the driver's servo-loop thread, by the outermost function of the loop's stack
-#: (py-spy's qualified name and file), in the order they are looked for.
+#: The parts of the driver's servo-loop thread: a stack is the first of these functions (py-spy's qualified
+#: name and file) found in it, in this order.
 DRIVER_PARTS = (
     ("steps", ("ServoCycle.step", "servo_cycle.py")),
     ("publish", ("ServoLoop.publish_state", "servo_loop.py")),
@@ -47,16 +49,11 @@ STATE_CALLBACK_PARTS = (
     ("publish", ("command_message", "messages.py")),
     ("publish", ("Publisher.publish", "publisher.py")),
 )
-#: Driver / controller parts inside the cycle (the rest is waiting or outside the lockstep).
-DRIVER_CYCLE = ("take", "steps", "publish joint_states", "publish, rest", "loop, other")
-CONTROLLER_CYCLE = ("take", "compute", "publish", "state callback, other", "executor, other",
-                    "other callbacks")
-
-
-def stamp_of(data):
-    """Stamp (integer ns) of a serialised JointState or JointCommand."""
-    sec, nanosec = _STAMP.unpack_from(data, _STAMP_OFFSET)
-    return sec * 1_000_000_000 + nanosec
+#: The parts of each thread the report shows (besides them: the driver paused, the controller idle).
+DRIVER_PARTS_SHOWN = ("take", "steps", "publish joint_states", "publish, rest", "loop, other",
+                      "wait for the command")
+CONTROLLER_PARTS_SHOWN = ("take", "compute", "publish", "state callback, other", "executor, other",
+                          "other callbacks")
 
 
 class Timeline:
@@ -85,12 +82,13 @@ class Timeline:
         qos = QoSProfile(depth=100, reliability=ReliabilityPolicy.BEST_EFFORT)
         client.node.create_subscription(
             JointState, f"{namespace}/joint_states",
-            lambda data, info: self.states.append((stamp_of(data), info["source_timestamp"], time.monotonic())),
+            lambda data, info: self.states.append((raw_stamp_ns(data), info["source_timestamp"],
+                                                   time.monotonic())),
             qos, raw=True)
         if commands:
             client.node.create_subscription(
                 JointCommand, f"{namespace}/joint_command",
-                lambda data, info: self.commands.append((stamp_of(data), info["source_timestamp"])),
+                lambda data, info: self.commands.append((raw_stamp_ns(data), info["source_timestamp"])),
                 QoSProfile(depth=1000, reliability=ReliabilityPolicy.RELIABLE), raw=True)
 
     def legs(self, first_state, first_command, start_ns, end_ns, period_ns):
@@ -224,9 +222,10 @@ def driver_profile(counts):
     if shares.get("publish"):
         write = Counter()
         lines = _lines_with("dexter_driver.servo_loop", "self.joint_state_pub.publish(")
+        ends = tuple(f"servo_loop.py:{line})" for line in lines)
         for stack, count in counts.items():
-            if "ServoLoop._run (" in stack and any(f"ServoLoop.publish_state (servo_loop.py:{line})" in stack
-                                                   for line in lines):
+            if "ServoLoop._run (" in stack and any(frame.startswith("ServoLoop.publish_state (") and frame.endswith(ends)
+                                                   for frame in stack.split(";")):
                 write["joint_states"] += count
         shares["publish joint_states"] = write["joint_states"]
         shares["publish, rest"] = shares.pop("publish") - write["joint_states"]
@@ -266,6 +265,44 @@ def _lines_with(module, text):
 
     lines = Path(importlib.util.find_spec(module).origin).read_text().splitlines()
     return [i + 1 for i, line in enumerate(lines) if text in line]
+
+
+def thread_cpu(pid):
+    """``{tid: (name, CPU s)}`` of every thread of process ``pid`` now (empty once it is gone)."""
+    threads = {}
+    for task in Path(f"/proc/{pid}/task").glob("*"):
+        try:
+            comm = (task / "comm").read_text().strip()
+            fields = (task / "stat").read_text().rsplit(")", 1)[1].split()
+        except OSError:
+            continue
+        threads[int(task.name)] = (comm, (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK"))
+    return threads
+
+
+def add_thread_cpu(total, before, after):
+    """Add to ``total`` (``{tid: (name, s)}``) the CPU each thread used from ``before`` to ``after``."""
+    for tid, (name, seconds) in after.items():
+        spent = seconds - before.get(tid, (name, 0.0))[1]
+        total[tid] = (name, total.get(tid, (name, 0.0))[1] + spent)
+
+
+def thread_groups(total, pid):
+    """CPU s of ``total`` (``{tid: (name, s)}``) by group: the main thread (the executor), the busiest other
+    Python thread (the driver's servo loop), the other Python threads, the middleware's (``dds.*``)."""
+    groups = Counter()
+    python = {tid: s for tid, (name, s) in total.items() if tid != pid and not name.startswith("dds.")}
+    busiest = max(python, key=python.get) if python else None
+    for tid, (name, seconds) in total.items():
+        if tid == pid:
+            groups["main thread"] += seconds
+        elif name.startswith("dds."):
+            groups["DDS threads"] += seconds
+        elif tid == busiest:
+            groups["busiest other thread"] += seconds
+        else:
+            groups["other threads"] += seconds
+    return groups
 
 
 def mean_us(values_ns):

@@ -13,7 +13,8 @@ counted in the factors or the CPU).
 import dataclasses
 import time
 
-from _cycle import PROFILE_RATE_HZ, Profile, Timeline, controller_profile, driver_profile, per_state_us, py_spy
+from _cycle import (PROFILE_RATE_HZ, Profile, Timeline, add_thread_cpu, controller_profile, driver_profile,
+                    mean_us, per_state_us, py_spy, thread_cpu, thread_groups)
 
 from dexter_testing.client import RosClient, stamp_ns, wait_until
 from dexter_testing.suite import NAMESPACE, Suite, move_arm_c, move_arm_c7, move_arm_q, read_c
@@ -85,6 +86,7 @@ class TransmissionRun:
     startup_s: float
     moves: list
     cpu_s: dict          # node -> CPU s over the successful measured moves
+    thread_cpu_s: dict   # "driver" / "controller" -> {thread group: CPU s} over the same moves
     sim_s: float         # their sim time, s
     wall_s: float        # their wall time, s
     profile: dict        # "driver" / "controller" -> {part: us per state}; empty without py-spy
@@ -182,26 +184,32 @@ def run(transmission, quick, profile=True, commands=True, keep_profiles=None):
         p0, elbow0 = read_c(client)
         nodes = suite.nodes
         cpu = {name: 0.0 for name in nodes}
+        threads = {name: {} for name in ("driver", "controller")}
         sim = wall = 0.0
         figures = []
         for kind, moves in series(quick, list(p0), elbow0).items():
             for move in moves:
                 cpu0 = {name: node.cpu_seconds() for name, node in nodes.items()}
-                result = measure(client, timeline, statuses, move)
+                threads0 = {name: thread_cpu(nodes[name].pid) for name in threads}
+                figure = measure(client, timeline, statuses, move)
                 cpu1 = {name: node.cpu_seconds() for name, node in nodes.items()}
-                figures.append(result)
-                if result.ok:
-                    sim, wall = sim + result.sim_s, wall + result.wall_s
+                threads1 = {name: thread_cpu(nodes[name].pid) for name in threads}
+                figures.append(figure)
+                if figure.ok:
+                    sim, wall = sim + figure.sim_s, wall + figure.wall_s
                     for name in cpu:
                         cpu[name] += cpu1[name] - cpu0[name]
+                    for name in threads:
+                        add_thread_cpu(threads[name], threads0[name], threads1[name])
+        groups = {name: thread_groups(total, nodes[name].pid) for name, total in threads.items()}
         parts, note = {}, ""
         if not profile:
             note = "not profiled (--no-profile)"
         elif py_spy() is None:
             note = "py-spy not installed (pip install -r requirements-bench.txt)"
         else:
-            parts, note = profiled_move(client, suite, timeline, keep_profiles, f"{transmission}-")
-        result = TransmissionRun(transmission, startup, figures, cpu, sim, wall, parts, note)
+            parts, note = profiled_move(client, suite, timeline, statuses, keep_profiles, f"{transmission}-")
+        result = TransmissionRun(transmission, startup, figures, cpu, groups, sim, wall, parts, note)
         return result
     except BaseException:
         for name, node in (suite.nodes.items() if suite is not None else ()):
@@ -223,22 +231,25 @@ def run(transmission, quick, profile=True, commands=True, keep_profiles=None):
                 print(f"shutdown: {shutdown}")
 
 
-def profiled_move(client, suite, timeline, keep=None, prefix=""):
+def profiled_move(client, suite, timeline, statuses, keep=None, prefix=""):
     """The first joint move out, sampled by py-spy in the driver and the controller, then back home (not
     sampled; ``keep``, ``prefix``: see :class:`_cycle.Profile`); returns
     ``({"driver" | "controller": {part: us per state}}, note)``."""
     q, velocity = JOINT_MOVES[0]
     pids = suite.process_ids()
     profile = Profile({"driver": pids["driver"], "controller": pids["controller"]}, keep, prefix)
-    response = move_arm_q(client, q, velocity, discovery_timeout=0.0)
+    figure = measure(client, timeline, statuses, Move("move_arm_q", "profiled",
+                                                      lambda c: move_arm_q(c, q, velocity, discovery_timeout=0.0)))
     counts = profile.stop()
     states = timeline.states_between(profile.started, profile.stopped)
     wall = profile.stopped - profile.started
     back = move_arm_q(client, HOME, 1.0, discovery_timeout=0.0)
-    if not response.success or not back.success:
-        return {}, f"the profiled move failed: {response.message} / {back.message}"
+    if not figure.ok or not back.success:
+        return {}, f"the profiled move failed: {figure.message} / {back.message}"
     driver, controller = driver_profile(counts["driver"]), controller_profile(counts["controller"])
     parts = {"driver": per_state_us(*driver, wall, states), "controller": per_state_us(*controller, wall, states)}
-    note = (f"py-spy at {PROFILE_RATE_HZ} Hz on a joint move {fmt(q)} vel {velocity:g}: {states} states in "
-            f"{wall:.2f} s wall, {driver[1]} driver loop / {controller[1]} controller samples")
+    periods = [leg[0] for leg in figure.legs]
+    note = (f"py-spy at {PROFILE_RATE_HZ} Hz on a joint move {fmt(q)} vel {velocity:g} (RTF {figure.rtf:.2f}, state "
+            f"period {mean_us(periods):.0f} us mean with py-spy attached): {states} states in {wall:.2f} s wall, "
+            f"{driver[1]} driver loop / {controller[1]} controller samples")
     return parts, note

@@ -46,7 +46,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _cycle import CONTROLLER_CYCLE, DRIVER_CYCLE, load_line, mean_us, median_us  # noqa: E402
+from _cycle import CONTROLLER_PARTS_SHOWN, DRIVER_PARTS_SHOWN, load_line, mean_us, median_us  # noqa: E402
 from _report import pct, table  # noqa: E402
 from _suite_run import KINDS, STATE_PERIOD_NS, run  # noqa: E402
 
@@ -103,11 +103,10 @@ def moves_section(result):
     print(f"(shutdown: {result.shutdown})")
 
 
-def cycle_section(result):
+def cycle_section(result, floors):
     """Print where one state period goes, for one transmission."""
     legs = [leg for m in result.moves if m.ok for leg in m.legs]
     period, controller_leg, driver_leg = ([leg[i] for leg in legs] for i in range(3))
-    mean_period = mean_us(period)
     driver, controller = result.profile.get("driver"), result.profile.get("controller")
 
     def parts(profile, names):
@@ -116,37 +115,46 @@ def cycle_section(result):
     def remainder(total, values):
         return None if None in values else total - sum(values)
 
-    driver_parts, controller_parts = parts(driver, DRIVER_CYCLE), parts(controller, CONTROLLER_CYCLE)
-    waiting = remainder(mean_period, driver_parts.values())
-    # The controller's work on the state path (its other callbacks do not hold up the lockstep).
-    busy = [v for k, v in controller_parts.items() if k != "other callbacks"]
-    hops = remainder(waiting, busy) if waiting is not None else None
-    hop_state = remainder(mean_us(controller_leg), busy)
-    hop_command = remainder(hops, [hop_state]) if hops is not None and hop_state is not None else None
-    spread = [f(median_us(period)), f(pct(period, 90) * 1e-3)]
-    rows = [["state period (wall), during the motions", f(mean_period), *spread,
-             "source timestamps: state k+1 written - state k written"]]
-    rows += [[f"  driver {name}" + (" (4 servo steps)" if name == "steps" else ""), f(value), "", "",
-              "py-spy: share of the loop thread's samples x wall per state"] for name, value in driver_parts.items()]
-    rows.append(["  driver waiting for the command", f(waiting), "", "", "period - the driver's parts"])
-    rows += [["    controller " + name, f(value), "", "", "py-spy: share of the executor thread's samples"]
-             for name, value in controller_parts.items() if name != "other callbacks"]
-    rows += [["    two hops (hand-overs), together", f(hops), "", "", "the driver's wait - the controller's parts"],
-             ["      of which joint_states -> controller", f(hop_state), "", "",
-              "controller leg - the controller's parts"],
-             ["      of which joint_command -> driver", f(hop_command), "", "", "the rest"],
-             ["  controller, other callbacks (not waited for)", f(controller_parts["other callbacks"]), "", "",
-              "py-spy: timers, requests, trajectories"],
-             ["controller leg", f(mean_us(controller_leg)), f(median_us(controller_leg)),
-              f(pct(controller_leg, 90) * 1e-3), "source timestamps: command written - state written"],
-             ["driver leg", f(mean_us(driver_leg)), f(median_us(driver_leg)), f(pct(driver_leg, 90) * 1e-3),
-              "source timestamps: next state written - command written"]]
+    def spread(values):
+        return [f(mean_us(values)), f(median_us(values)), f(pct(values, 90) * 1e-3)]
+
+    d, c = parts(driver, DRIVER_PARTS_SHOWN), parts(controller, CONTROLLER_PARTS_SHOWN)
+    sampled = "py-spy: share of the thread's samples x wall per state"
+    on_path = ("take", "compute", "publish", "state callback, other", "executor, other")
+    rows = [["state period (wall), during the motions", *spread(period),
+             "source timestamps: state k+1 written - state k written"],
+            ["controller leg", *spread(controller_leg), "source timestamps: command written - state written"],
+            ["  hop joint_states -> controller (estimate)", f(remainder(mean_us(controller_leg),
+                                                                         [c[k] for k in on_path])), "", "",
+             "the leg - the controller's parts below"]]
+    rows += [[f"  controller {name}", f(c[name]), "", "", sampled] for name in on_path]
+    rows += [["driver leg", *spread(driver_leg), "source timestamps: next state written - command written"],
+             ["  hop joint_command -> driver (estimate)", f(remainder(mean_us(driver_leg),
+                                                                      [d["take"], d["steps"], d["loop, other"]])),
+              "", "", "the leg - the driver's take, steps and rest of the loop"]]
+    rows += [[f"  driver {name}" + (" (4 servo steps)" if name == "steps" else ""), f(d[name]), "", "", sampled]
+             for name in ("take", "steps", "loop, other")]
+    rows += [["driver publish joint_states (write and delivery)", f(d["publish joint_states"]), "", "",
+              sampled + "; after the write: overlaps the controller leg"],
+             ["driver publish, rest (/clock, optional streams)", f(d["publish, rest"]), "", "", sampled],
+             ["driver waiting for the command", f(d["wait for the command"]), "", "", sampled],
+             ["controller, other callbacks (timers, trajectories)", f(c["other callbacks"]), "", "", sampled],
+             ["floor: two hops + both ends' raw take and publish", f(floors["raw"]["round_trip_us"]["median"]),
+              "", "", "the floor's raw round trip (median), for comparison"]]
+    states = result.sim_s * 1e9 / STATE_PERIOD_NS
+    for node, groups in result.thread_cpu_s.items():
+        for group, seconds in sorted(groups.items()):
+            if seconds > 0:
+                label = "the servo loop" if node == "driver" and group == "busiest other thread" else group
+                rows.append([f"CPU {node}, {label}", f(1e6 * seconds / states if states else float("nan")), "", "",
+                             "/proc per thread over the measured calls, per state of motion"])
     print(f"-- per cycle, {result.transmission}: {len(legs)} lockstep periods of the measured moves, us per state "
           "period --")
     print(table(["part", "mean us", "median us", "p90 us", "how"], rows, "lrrrl"))
-    print(f"({result.profile_note or 'no profile'}. '-': needs the profile. A part is the wall time its thread "
-          "spent there, waits for a CPU or the GIL included, per state of the sampled stretch; the splits of the "
-          "wait are estimates: parts of the two writers' publishing overlap the other leg)")
+    print(f"({result.profile_note or 'no profile'}. '-': needs the profile (py-spy) or the joint_command observer. "
+          "A sampled part is the wall time its thread spent there, waits for a CPU or the GIL included, per state of "
+          "the sampled stretch; the hops are what a leg leaves of it, so they carry any part of the other end that "
+          "overlaps the leg. CPU: the whole calls (planning, idle states) over the motion's states)")
 
 
 def summary(results, floors, load_start):
@@ -211,7 +219,7 @@ def main(argv=None):
         results.append(result)
         moves_section(result)
         print()
-        cycle_section(result)
+        cycle_section(result, floors)
     print()
     passed = summary(results, floors, load_start)
     print(f"benchmark wall time {time.perf_counter() - wall0:.1f} s")

@@ -49,6 +49,19 @@ ROUND_TIMEOUT_S = 1.0
 PING_TAG, ECHO_TAG = "FLOOR", "ECHO"
 
 
+def raw_stamp_ns(data):
+    """Stamp (integer ns) of a serialised JointState or JointCommand."""
+    sec, nanosec = STAMP.unpack_from(data, STAMP_OFFSET)
+    return sec * 1_000_000_000 + nanosec
+
+
+def answer(template, state):
+    """The serialised command answering the serialised ``state``: ``template`` (a bytearray of a serialised
+    JointCommand, changed in place) with the state's stamp."""
+    template[STAMP_OFFSET:STAMP_OFFSET + STAMP.size] = state[STAMP_OFFSET:STAMP_OFFSET + STAMP.size]
+    return bytes(template)
+
+
 def command_sizes():
     """``(joint names, horizon samples)`` of the suite's configuration: the size of the controller's command."""
     from dexter_model import RobotModel
@@ -122,7 +135,7 @@ def ping(path, rounds, warm_up):
     answered = []  # the executor path's callback: stamps of the commands received
     node, publisher, subscription, waiter = _endpoints(
         path, JointState, topics.JOINT_STATES, topics.STREAM_DEPTH, JointCommand, topics.JOINT_COMMAND,
-        topics.RELIABLE, callback=lambda msg: answered.append((msg.stamp.sec, msg.stamp.nanosec)))
+        topics.RELIABLE, callback=lambda msg: answered.append(msg.stamp.sec * 1_000_000_000 + msg.stamp.nanosec))
     _wait_matched(publisher, subscription)
     values = [0.25] * len(names)
     packer = JointStateBytes(names)
@@ -142,16 +155,16 @@ def ping(path, rounds, warm_up):
             publisher.publish(state)
         if last:
             break
-        wanted, deadline = STAMP.pack(sec, nanosec), time.monotonic() + ROUND_TIMEOUT_S
+        wanted, deadline = k * STATE_PERIOD_NS, time.monotonic() + ROUND_TIMEOUT_S
         while time.monotonic() < deadline:
             if path == "raw":
                 waiter.wait(ROUND_TIMEOUT_S * 1e9)
                 taken = take_message(subscription)
-                if taken is not None and taken[STAMP_OFFSET:STAMP_OFFSET + STAMP.size] == wanted:
+                if taken is not None and raw_stamp_ns(taken) == wanted:
                     break
             else:
                 waiter.spin_once(timeout_sec=ROUND_TIMEOUT_S)
-                if answered and answered[-1] == (sec, nanosec):
+                if answered and answered[-1] == wanted:
                     break
         else:
             lost += 1
@@ -201,11 +214,9 @@ def echo(path):
         taken = take_message(subscription)
         if taken is None:
             continue
-        stamp = taken[STAMP_OFFSET:STAMP_OFFSET + STAMP.size]
-        if STAMP.unpack(stamp)[0] < 0:
+        if raw_stamp_ns(taken) < 0:
             break
-        template[STAMP_OFFSET:STAMP_OFFSET + STAMP.size] = stamp
-        publisher.publish(bytes(template))
+        publisher.publish(answer(template, taken))
         turnarounds.append(time.perf_counter_ns() - started)
     cpu_s = time.process_time() - cpu0
     print(ECHO_TAG, json.dumps({"path": path, "answered": len(turnarounds),
