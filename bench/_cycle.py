@@ -30,8 +30,9 @@ from pathlib import Path
 
 from dexter_testing.transport_floor import raw_stamp_ns
 
-#: py-spy's sampling rate, Hz.
-PROFILE_RATE_HZ = 1000
+#: py-spy's sampling rate, Hz: enough samples in a move for shares to a few percent, and less load on the
+#: machine than its default 100 Hz x 10.
+PROFILE_RATE_HZ = 400
 
 #: The parts of the driver's servo-loop thread: a stack is the first of these functions (py-spy's qualified
 #: name and file) found in it, in this order.
@@ -49,11 +50,6 @@ STATE_CALLBACK_PARTS = (
     ("publish", ("command_message", "messages.py")),
     ("publish", ("Publisher.publish", "publisher.py")),
 )
-#: The parts of each thread the report shows (besides them: the driver paused, the controller idle).
-DRIVER_PARTS_SHOWN = ("take", "steps", "publish joint_states", "publish, rest", "loop, other",
-                      "wait for the command")
-CONTROLLER_PARTS_SHOWN = ("take", "compute", "publish", "state callback, other", "executor, other",
-                          "other callbacks")
 
 
 class Timeline:
@@ -173,7 +169,7 @@ class Profile:
             process = ChildProcess([executable, "record", "--pid", pid, "--rate", PROFILE_RATE_HZ, "--format", "raw",
                                     "--idle", "--threads", "--nonblocking", "--output", output], f"py-spy-{name}")
             self._records[name] = (process, output)
-        time.sleep(1.0)  # py-spy attaches and starts sampling
+        time.sleep(0.5)  # py-spy attaches and starts sampling
         self.started = time.monotonic()
         self.stopped = None
 
@@ -220,15 +216,16 @@ def driver_profile(counts):
     joint_states write and the rest of the state's publishing (/clock, the optional streams)."""
     shares, total = thread_parts(counts, "ServoLoop._run (", DRIVER_PARTS, "loop, other")
     if shares.get("publish"):
-        write = Counter()
-        lines = _lines_with("dexter_driver.servo_loop", "self.joint_state_pub.publish(")
-        ends = tuple(f"servo_loop.py:{line})" for line in lines)
-        for stack, count in counts.items():
-            if "ServoLoop._run (" in stack and any(frame.startswith("ServoLoop.publish_state (") and frame.endswith(ends)
-                                                   for frame in stack.split(";")):
-                write["joint_states"] += count
-        shares["publish joint_states"] = write["joint_states"]
-        shares["publish, rest"] = shares.pop("publish") - write["joint_states"]
+        ends = tuple(f"servo_loop.py:{line})" for line in
+                     _lines_with("dexter_driver.servo_loop", "self.joint_state_pub.publish("))
+
+        def writing(stack):
+            return any(frame.startswith("ServoLoop.publish_state (") and frame.endswith(ends)
+                       for frame in stack.split(";"))
+
+        write = sum(count for stack, count in counts.items() if "ServoLoop._run (" in stack and writing(stack))
+        shares["publish joint_states"] = write
+        shares["publish, rest"] = shares.pop("publish") - write
     return shares, total
 
 

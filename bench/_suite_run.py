@@ -6,15 +6,15 @@ motion's accepted status to its terminal one; motion_status stamps as a
 cross-check), wall time of the service call, their ratio (the real-time
 factor) and the motion-only factor (stamp span over the receive-time span of
 those states, without planning and answer latency), and the lockstep legs of
-:class:`_cycle.Timeline`. Then one joint move profiled with py-spy (not
-counted in the factors or the CPU).
+:class:`_cycle.Timeline`. Then the first move of each kind again, profiled
+with py-spy (not counted in the factors or the CPU).
 """
 
 import dataclasses
 import time
 
-from _cycle import (PROFILE_RATE_HZ, Profile, Timeline, add_thread_cpu, controller_profile, driver_profile,
-                    mean_us, per_state_us, py_spy, thread_cpu, thread_groups)
+from _cycle import (Profile, Timeline, add_thread_cpu, controller_profile, driver_profile,
+                    per_state_us, py_spy, thread_cpu, thread_groups)
 
 from dexter_testing.client import RosClient, stamp_ns, wait_until
 from dexter_testing.suite import NAMESPACE, Suite, move_arm_c, move_arm_c7, move_arm_q, read_c
@@ -86,11 +86,12 @@ class TransmissionRun:
     startup_s: float
     moves: list
     cpu_s: dict          # node -> CPU s over the successful measured moves
-    thread_cpu_s: dict   # "driver" / "controller" -> {thread group: CPU s} over the same moves
     sim_s: float         # their sim time, s
     wall_s: float        # their wall time, s
-    profile: dict        # "driver" / "controller" -> {part: us per state}; empty without py-spy
-    profile_note: str
+    kind_sim_s: dict     # kind -> sim time of its successful moves, s
+    thread_cpu_s: dict   # kind -> "driver" / "controller" -> {thread group: CPU s} over those moves
+    profile: dict        # kind -> {"driver" / "controller": {part: us per state}, "legs": [...]}; empty: no py-spy
+    profile_notes: list  # what was profiled, or why not
     shutdown: str = ""   # how each node exited
 
 
@@ -160,7 +161,8 @@ def measure(client, timeline, statuses, move):
 
 
 def run(transmission, quick, profile=True, commands=True, keep_profiles=None):
-    """Start the suite on ``transmission``, run the series and a profiled move; returns a TransmissionRun.
+    """Start the suite on ``transmission``, run the series, then a profiled move of each kind; returns a
+    TransmissionRun.
 
     ``commands``: observe joint_command (the legs); ``keep_profiles``: folder for py-spy's stacks."""
     import rclpy
@@ -184,32 +186,40 @@ def run(transmission, quick, profile=True, commands=True, keep_profiles=None):
         p0, elbow0 = read_c(client)
         nodes = suite.nodes
         cpu = {name: 0.0 for name in nodes}
-        threads = {name: {} for name in ("driver", "controller")}
+        kind_sim = {kind: 0.0 for kind in KINDS}
+        threads = {kind: {"driver": {}, "controller": {}} for kind in KINDS}
         sim = wall = 0.0
         figures = []
         for kind, moves in series(quick, list(p0), elbow0).items():
             for move in moves:
                 cpu0 = {name: node.cpu_seconds() for name, node in nodes.items()}
-                threads0 = {name: thread_cpu(nodes[name].pid) for name in threads}
+                threads0 = {name: thread_cpu(nodes[name].pid) for name in threads[kind]}
                 figure = measure(client, timeline, statuses, move)
                 cpu1 = {name: node.cpu_seconds() for name, node in nodes.items()}
-                threads1 = {name: thread_cpu(nodes[name].pid) for name in threads}
+                threads1 = {name: thread_cpu(nodes[name].pid) for name in threads[kind]}
                 figures.append(figure)
                 if figure.ok:
                     sim, wall = sim + figure.sim_s, wall + figure.wall_s
+                    kind_sim[kind] += figure.sim_s
                     for name in cpu:
                         cpu[name] += cpu1[name] - cpu0[name]
-                    for name in threads:
-                        add_thread_cpu(threads[name], threads0[name], threads1[name])
-        groups = {name: thread_groups(total, nodes[name].pid) for name, total in threads.items()}
-        parts, note = {}, ""
+                    for name, total in threads[kind].items():
+                        add_thread_cpu(total, threads0[name], threads1[name])
+        groups = {kind: {name: thread_groups(total, nodes[name].pid) for name, total in by_node.items()}
+                  for kind, by_node in threads.items()}
+        parts, notes = {}, []
         if not profile:
-            note = "not profiled (--no-profile)"
+            notes.append("not profiled (--no-profile)")
         elif py_spy() is None:
-            note = "py-spy not installed (pip install -r requirements-bench.txt)"
+            notes.append("py-spy not installed (pip install -r requirements-bench.txt)")
         else:
-            parts, note = profiled_move(client, suite, timeline, statuses, keep_profiles, f"{transmission}-")
-        result = TransmissionRun(transmission, startup, figures, cpu, groups, sim, wall, parts, note)
+            for kind, moves in series(True, list(p0), elbow0).items():
+                kind_parts, note = profiled_move(client, suite, timeline, statuses, moves,
+                                                 keep_profiles, f"{transmission}-{kind}-")
+                if kind_parts:
+                    parts[kind] = kind_parts
+                notes.append(f"{kind}: {note}")
+        result = TransmissionRun(transmission, startup, figures, cpu, sim, wall, kind_sim, groups, parts, notes)
         return result
     except BaseException:
         for name, node in (suite.nodes.items() if suite is not None else ()):
@@ -231,25 +241,22 @@ def run(transmission, quick, profile=True, commands=True, keep_profiles=None):
                 print(f"shutdown: {shutdown}")
 
 
-def profiled_move(client, suite, timeline, statuses, keep=None, prefix=""):
-    """The first joint move out, sampled by py-spy in the driver and the controller, then back home (not
-    sampled; ``keep``, ``prefix``: see :class:`_cycle.Profile`); returns
-    ``({"driver" | "controller": {part: us per state}}, note)``."""
-    q, velocity = JOINT_MOVES[0]
+def profiled_move(client, suite, timeline, statuses, moves, keep=None, prefix=""):
+    """The first of ``moves`` (a move out), sampled by py-spy in the driver and the controller, then the second
+    (its way back home, not sampled; ``keep``, ``prefix``: see :class:`_cycle.Profile`); returns
+    ``({"driver" | "controller": {part: us per state}, "legs": the move's lockstep legs}, note)``."""
     pids = suite.process_ids()
     profile = Profile({"driver": pids["driver"], "controller": pids["controller"]}, keep, prefix)
-    figure = measure(client, timeline, statuses, Move("move_arm_q", "profiled",
-                                                      lambda c: move_arm_q(c, q, velocity, discovery_timeout=0.0)))
+    figure = measure(client, timeline, statuses, moves[0])
     counts = profile.stop()
     states = timeline.states_between(profile.started, profile.stopped)
     wall = profile.stopped - profile.started
-    back = move_arm_q(client, HOME, 1.0, discovery_timeout=0.0)
+    back = moves[1].call(client)
     if not figure.ok or not back.success:
         return {}, f"the profiled move failed: {figure.message} / {back.message}"
     driver, controller = driver_profile(counts["driver"]), controller_profile(counts["controller"])
-    parts = {"driver": per_state_us(*driver, wall, states), "controller": per_state_us(*controller, wall, states)}
-    periods = [leg[0] for leg in figure.legs]
-    note = (f"py-spy at {PROFILE_RATE_HZ} Hz on a joint move {fmt(q)} vel {velocity:g} (RTF {figure.rtf:.2f}, state "
-            f"period {mean_us(periods):.0f} us mean with py-spy attached): {states} states in {wall:.2f} s wall, "
-            f"{driver[1]} driver loop / {controller[1]} controller samples")
+    parts = {"driver": per_state_us(*driver, wall, states), "controller": per_state_us(*controller, wall, states),
+             "legs": figure.legs}
+    note = (f"{moves[0].label}, RTF {figure.rtf:.2f}; {states} states in {wall:.2f} s wall, {driver[1]} driver "
+            f"loop / {controller[1]} controller samples")
     return parts, note

@@ -26,8 +26,8 @@ DDS profile variables removed):
    legs from the DDS source timestamps of joint_states and joint_command seen
    by the bench (over the measured moves); the parts from py-spy samples of
    the driver's loop thread and the controller's executor during one extra
-   joint move (not counted above; ``--no-profile`` to skip); the hops are what
-   the legs leave.
+   move of each kind (not counted above; ``--no-profile`` to skip); the hops
+   are what the legs leave; the CPU of each thread of the two nodes per state.
 4. **Totals**: CPU s of each node per sim s over the measured moves (from
    /proc; target <= 0.05), with the load averages at the start and the end.
 
@@ -46,7 +46,7 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parent))
 
-from _cycle import CONTROLLER_PARTS_SHOWN, DRIVER_PARTS_SHOWN, load_line, mean_us, median_us  # noqa: E402
+from _cycle import PROFILE_RATE_HZ, load_line, mean_us, median_us  # noqa: E402
 from _report import pct, table  # noqa: E402
 from _suite_run import KINDS, STATE_PERIOD_NS, run  # noqa: E402
 
@@ -104,57 +104,77 @@ def moves_section(result):
 
 
 def cycle_section(result, floors):
-    """Print where one state period goes, for one transmission."""
-    legs = [leg for m in result.moves if m.ok for leg in m.legs]
-    period, controller_leg, driver_leg = ([leg[i] for leg in legs] for i in range(3))
-    driver, controller = result.profile.get("driver"), result.profile.get("controller")
-
-    def parts(profile, names):
-        return {name: (profile.get(name, 0.0) if profile else None) for name in names}
-
-    def remainder(total, values):
-        return None if None in values else total - sum(values)
-
-    def spread(values):
-        return [f(mean_us(values)), f(median_us(values)), f(pct(values, 90) * 1e-3)]
-
-    d, c = parts(driver, DRIVER_PARTS_SHOWN), parts(controller, CONTROLLER_PARTS_SHOWN)
+    """Print where one state period goes, per move kind, for one transmission."""
+    measured = {kind: [leg for m in result.moves if m.ok and m.move.kind == kind for leg in m.legs] for kind in KINDS}
+    profiled = {kind: result.profile.get(kind, {}).get("legs", []) for kind in KINDS}
     sampled = "py-spy: share of the thread's samples x wall per state"
     on_path = ("take", "compute", "publish", "state callback, other", "executor, other")
-    rows = [["state period (wall), during the motions", *spread(period),
-             "source timestamps: state k+1 written - state k written"],
-            ["controller leg", *spread(controller_leg), "source timestamps: command written - state written"],
-            ["  hop joint_states -> controller (estimate)", f(remainder(mean_us(controller_leg),
-                                                                         [c[k] for k in on_path])), "", "",
-             "the leg - the controller's parts below"]]
-    rows += [[f"  controller {name}", f(c[name]), "", "", sampled] for name in on_path]
-    rows += [["driver leg", *spread(driver_leg), "source timestamps: next state written - command written"],
-             ["  hop joint_command -> driver (estimate)", f(remainder(mean_us(driver_leg),
-                                                                      [d["take"], d["steps"], d["loop, other"]])),
-              "", "", "the leg - the driver's take, steps and rest of the loop"]]
-    rows += [[f"  driver {name}" + (" (4 servo steps)" if name == "steps" else ""), f(d[name]), "", "", sampled]
-             for name in ("take", "steps", "loop, other")]
-    rows += [["driver publish joint_states (write and delivery)", f(d["publish joint_states"]), "", "",
-              sampled + "; after the write: overlaps the controller leg"],
-             ["driver publish, rest (/clock, optional streams)", f(d["publish, rest"]), "", "", sampled],
-             ["driver waiting for the command", f(d["wait for the command"]), "", "", sampled],
-             ["controller, other callbacks (timers, trajectories)", f(c["other callbacks"]), "", "", sampled],
-             ["floor: two hops + both ends' raw take and publish", f(floors["raw"]["round_trip_us"]["median"]),
-              "", "", "the floor's raw round trip (median), for comparison"]]
-    states = result.sim_s * 1e9 / STATE_PERIOD_NS
-    for node, groups in result.thread_cpu_s.items():
-        for group, seconds in sorted(groups.items()):
-            if seconds > 0:
-                label = "the servo loop" if node == "driver" and group == "busiest other thread" else group
-                rows.append([f"CPU {node}, {label}", f(1e6 * seconds / states if states else float("nan")), "", "",
-                             "/proc per thread over the measured calls, per state of motion"])
-    print(f"-- per cycle, {result.transmission}: {len(legs)} lockstep periods of the measured moves, us per state "
-          "period --")
-    print(table(["part", "mean us", "median us", "p90 us", "how"], rows, "lrrrl"))
-    print(f"({result.profile_note or 'no profile'}. '-': needs the profile (py-spy) or the joint_command observer. "
-          "A sampled part is the wall time its thread spent there, waits for a CPU or the GIL included, per state of "
-          "the sampled stretch; the hops are what a leg leaves of it, so they carry any part of the other end that "
-          "overlaps the leg. CPU: the whole calls (planning, idle states) over the motion's states)")
+    rows = []
+
+    def add(label, how, cell):
+        rows.append([label, *[cell(kind) for kind in KINDS], how])
+
+    def leg(legs, i):
+        def cell(kind):
+            values = [leg[i] for leg in legs[kind]]
+            return f"{f(mean_us(values), 0)} ({f(median_us(values), 0)} / {f(pct(values, 90) * 1e-3, 0)})"
+        return cell
+
+    def part(node, name, kind):
+        profile = result.profile.get(kind, {}).get(node)
+        return profile.get(name, 0.0) if profile else None
+
+    def sampled_part(node, name):
+        return lambda kind: f(part(node, name, kind))
+
+    def hop(i, node, names):
+        def cell(kind):
+            values = [part(node, name, kind) for name in names]
+            return f(None if None in values else mean_us([leg[i] for leg in profiled[kind]]) - sum(values))
+        return cell
+
+    add("state period (wall), measured moves", "source timestamps: state k+1 written - state k written",
+        leg(measured, 0))
+    add("controller leg, measured moves", "source timestamps: command written - state written", leg(measured, 1))
+    add("driver leg, measured moves", "source timestamps: next state written - command written", leg(measured, 2))
+    add("state period, the profiled move", "the same, py-spy attached", leg(profiled, 0))
+    add("controller leg, the profiled move", "the same, py-spy attached", leg(profiled, 1))
+    add("  hop joint_states -> controller (estimate)", "the leg - the controller's parts below",
+        hop(1, "controller", on_path))
+    for name in on_path:
+        add(f"  controller {name}", sampled, sampled_part("controller", name))
+    add("driver leg, the profiled move", "the same, py-spy attached", leg(profiled, 2))
+    add("  hop joint_command -> driver (estimate)", "the leg - the driver's take, steps and rest of the loop",
+        hop(2, "driver", ("take", "steps", "loop, other")))
+    for name in ("take", "steps", "loop, other"):
+        add(f"  driver {name}" + (" (4 servo steps)" if name == "steps" else ""), sampled,
+            sampled_part("driver", name))
+    for name, label, how in (
+            ("publish joint_states", "driver publish joint_states (write, delivery)",
+             "; after the write: overlaps the controller leg"),
+            ("publish, rest", "driver publish, rest (/clock, optional streams)", ""),
+            ("wait for the command", "driver waiting for the command", "")):
+        add(label, sampled + how, sampled_part("driver", name))
+    add("controller, other callbacks (timers, trajectories)", sampled, sampled_part("controller", "other callbacks"))
+    for node in ("driver", "controller"):
+        groups = sorted({g for kind in KINDS for g, s in result.thread_cpu_s[kind][node].items() if s > 0})
+        for group in groups:
+            def cpu(kind, node=node, group=group):
+                states = result.kind_sim_s[kind] * 1e9 / STATE_PERIOD_NS
+                seconds = result.thread_cpu_s[kind][node].get(group, 0.0)
+                return f(1e6 * seconds / states if states else None)
+            label = "the servo loop" if node == "driver" and group == "busiest other thread" else group
+            add(f"CPU {node}, {label}", "/proc per thread, measured moves, per state of motion", cpu)
+    print(f"-- per cycle, {result.transmission}: us per state period by move kind; legs as mean (median / p90) "
+          f"over {' / '.join(str(len(measured[k])) for k in KINDS)} lockstep periods of the measured moves --")
+    print(table(["part", *KINDS, "how"], rows, "l" + "r" * len(KINDS) + "l"))
+    print(f"(floor for comparison: the raw round trip, two hops and both ends' raw take and publish, "
+          f"{floors['raw']['round_trip_us']['median']:.0f} us median. Profiled at {PROFILE_RATE_HZ} Hz, each kind's "
+          "first move again: " + "; ".join(result.profile_notes) + ". '-': needs the profile (py-spy) or the "
+          "joint_command observer. A sampled part is the wall time its thread spent there, waits for a CPU or the "
+          "GIL included, per state of the sampled stretch; a hop is what its leg leaves of it, so it carries any "
+          "part of the other end that overlaps the leg. CPU: the whole calls (planning, idle states included) "
+          "over the motion's states)")
 
 
 def summary(results, floors, load_start):
