@@ -217,7 +217,7 @@ def driver_profile(counts):
     shares, total = thread_parts(counts, "ServoLoop._run (", DRIVER_PARTS, "loop, other")
     if shares.get("publish"):
         ends = tuple(f"servo_loop.py:{line})" for line in
-                     _lines_with("dexter_driver.servo_loop", "self.joint_state_pub.publish("))
+                     _lines_with("dexter_driver.servo.servo_loop", "self.joint_state_pub.publish("))
 
         def writing(stack):
             return any(frame.startswith("ServoLoop.publish_state (") and frame.endswith(ends)

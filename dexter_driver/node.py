@@ -1,6 +1,6 @@
 """``dexter_driver``: the hardware node. Simulated Dexter, joint servos, Dexter services.
 
-Threads: the servo loop (:mod:`dexter_driver.servo_loop`) runs in its own
+Threads: the servo loop (:mod:`dexter_driver.servo.servo_loop`) runs in its own
 thread (physics + PID every control period, state publication at
 ``state_rate_hz`` of sim time); the executor thread serves the move
 services, ``stop`` and the subscriptions. They share only the servo core
@@ -9,8 +9,8 @@ consult (:mod:`dexter_driver.hardware.lifecycle`, under the core's lock), so
 service handling never blocks the loop.
 
 ``read_arm_q`` and ``read_arm_c`` are answered by a helper process
-(:mod:`dexter_driver.read_server`, supervised by
-:mod:`dexter_driver.read_supervisor`) from the encoder reading the loop
+(:mod:`dexter_driver.reads.read_server`, supervised by
+:mod:`dexter_driver.reads.read_supervisor`) from the encoder reading the loop
 writes to shared memory every step: a read then never waits for the loop's
 share of the GIL. ``read_server:=node`` serves them from this node instead.
 """
@@ -33,19 +33,19 @@ from dexter_interfaces.srv import MoveArmC, MoveArmC7, MoveArmQ, ReadArmC, ReadA
 from dexter_model import RobotModel
 from dexter_model.urdf import build_urdf
 
-from .move_action import MoveArmServer
-from . import state_share
-from .command_gate import CommandGate
-from .diagnostics import LoopDiagnostics
-from .follow_trajectory import FollowTrajectoryServer
 from .hardware.core import DriverCore
-from .motion import MotionBook
-from .moves import MoveRunner, cartesian_goal, joint_goal
-from .read_supervisor import ReadServerSupervisor
-from .readings import fill_read_arm_c, fill_read_arm_q
-from .servo_loop import ServoLoop
+from .motions.follow_trajectory import FollowTrajectoryServer
+from .motions.motion import MotionBook
+from .motions.move_action import MoveArmServer
+from .motions.moves import MoveRunner, cartesian_goal, joint_goal
+from .reads import state_share
+from .reads.read_supervisor import ReadServerSupervisor
+from .reads.readings import fill_read_arm_c, fill_read_arm_q
+from .servo.command_gate import CommandGate
+from .servo.diagnostics import LoopDiagnostics
+from .servo.servo_loop import ServoLoop
+from .servo.tf_publisher import TfPublisher, frame_prefix
 from .settings import DriverSettings, ReadServerKind
-from .tf_publisher import TfPublisher, frame_prefix
 
 NODE_NAME = "dexter_driver"
 

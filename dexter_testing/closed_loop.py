@@ -1,7 +1,7 @@
 """The driver <-> controller closed loop without ROS processes: the driver node's own servo cycle in
 fast-mode lockstep, the controller's tracker answering every state.
 
-Every physics step goes through :class:`dexter_driver.servo_cycle.ServoCycle`, the
+Every physics step goes through :class:`dexter_driver.servo.servo_cycle.ServoCycle`, the
 cycle ``dexter_driver`` runs (``servo_loop``): every ``decimation``-th step
 publishes its state; the tracker answers it as ``dexter_controller`` does (its
 command stamped with that state's stamp); the command goes through the
@@ -41,10 +41,10 @@ from dexter_common.drops import DropCounter
 from dexter_control.dynamics import DynamicsModel
 from dexter_control.messages import command_message
 from dexter_control.tracking import Tracker
-from dexter_driver.command_gate import CommandGate
+from dexter_driver.servo.command_gate import CommandGate
 from dexter_driver.hardware.core import DriverCore
-from dexter_driver.motion import MotionBook
-from dexter_driver.servo_cycle import Lockstep, ServoCycle
+from dexter_driver.motions.motion import MotionBook
+from dexter_driver.servo.servo_cycle import Lockstep, ServoCycle
 from dexter_driver.settings import DriverSettings, Mode
 from dexter_interfaces.msg import MotionRequest
 from dexter_model import RobotModel

@@ -59,7 +59,7 @@ class Suite:
         """``{name: pid}`` of every node process, and of the driver's read server as ``read_server``."""
         pids = {name: node.pid for name, node in self.nodes.items()}
         for pid in child_pids(self.nodes["driver"].pid):
-            if "dexter_driver.read_server" in command_line(pid):
+            if "dexter_driver.reads.read_server" in command_line(pid):
                 pids["read_server"] = pid
         return pids
 

@@ -14,7 +14,7 @@ Two paths, both ends alike:
 
 - ``raw``: wait sets without an executor (:mod:`dexter_common.rcl_wait`),
   serialised bytes published and taken (the state packed as
-  :mod:`dexter_driver.raw_states` does, the command a serialised template
+  :mod:`dexter_driver.servo.raw_states` does, the command a serialised template
   whose stamp is overwritten): the fastest exchange rclpy allows;
 - ``executor``: ``spin_once`` of a single-threaded executor, messages
   deserialised into objects and published as objects.
@@ -128,7 +128,7 @@ def ping(path, rounds, warm_up):
 
     from dexter_common import topics
     from dexter_common.rcl_wait import take_message
-    from dexter_driver.raw_states import JointStateBytes
+    from dexter_driver.servo.raw_states import JointStateBytes
     from dexter_interfaces.msg import JointCommand
 
     names, _ = command_sizes()

@@ -5,10 +5,10 @@ import pytest
 from builtin_interfaces.msg import Time
 
 from dexter_common.drops import DropCounter, DropReason
-from dexter_driver.command_gate import CommandGate
+from dexter_driver.servo.command_gate import CommandGate
 from dexter_driver.hardware.core import DriverCore
 from dexter_driver.hardware.lifecycle import RefusalKind
-from dexter_driver.motion import MotionBook
+from dexter_driver.motions.motion import MotionBook
 from dexter_interfaces.msg import JointCommand, MotionRequest, MotionStatus
 from dexter_model import RobotModel
 

@@ -4,8 +4,8 @@ import pytest
 from builtin_interfaces.msg import Time
 
 from dexter_driver.hardware.lifecycle import MotionLifecycle
-from dexter_driver.lockstep import LockstepRule
-from dexter_driver.motion import MotionBook
+from dexter_driver.servo.lockstep import LockstepRule
+from dexter_driver.motions.motion import MotionBook
 from dexter_interfaces.msg import MotionRequest, MotionStatus
 
 REQUEST_NS = 40_000_000

@@ -50,7 +50,7 @@ def test_reads_come_from_a_helper_process_in_the_driver_namespace(driver, client
     assert response.success
     np.testing.assert_allclose(response.q, HOME_DEG, atol=0.01)
     pid = read_server_pid(client, diagnostics)
-    assert "dexter_driver.read_server" in Path(f"/proc/{pid}/cmdline").read_bytes().decode()
+    assert "dexter_driver.reads.read_server" in Path(f"/proc/{pid}/cmdline").read_bytes().decode()
     assert ("dexter_driver_read", "/dexter") in client.node.get_node_names_and_namespaces()
 
 
@@ -129,8 +129,8 @@ def test_the_read_server_loop_answers_and_reports_a_stopped_servo_loop(ros, clie
 
     from rclpy.context import Context
 
-    from dexter_driver.read_server import ReadServer
-    from dexter_driver.state_share import StateReader, StateWriter
+    from dexter_driver.reads.read_server import ReadServer
+    from dexter_driver.reads.state_share import StateReader, StateWriter
 
     context = Context()
     ros.init(context=context)

@@ -6,7 +6,7 @@ import pytest
 from dexter_driver.hardware.core import DriverCore
 from dexter_driver.hardware.lifecycle import RefusalKind
 from dexter_driver.hardware.encoder import Encoders
-from dexter_driver.pacing import Pacer
+from dexter_driver.servo.pacing import Pacer
 from dexter_driver.hardware.pid import JointPid, PidGains, StandstillBoost
 from dexter_driver.hardware.reference import Horizon, validate_horizon
 from dexter_driver.hardware.sim import ArmSimulation

@@ -7,10 +7,10 @@ from types import SimpleNamespace
 import pytest
 
 from dexter_common.drops import DropCounter
-from dexter_driver.goal_run import GoalRun
-from dexter_driver.motion import MotionBook
-from dexter_driver.move_action import Result, result_code
-from dexter_driver.moves import MoveRunner, Outcome, joint_goal
+from dexter_driver.motions.goal_run import GoalRun
+from dexter_driver.motions.motion import MotionBook
+from dexter_driver.motions.move_action import Result, result_code
+from dexter_driver.motions.moves import MoveRunner, Outcome, joint_goal
 from dexter_interfaces.msg import MotionRequest, MotionStatus
 from dexter_model import RobotModel
 from dexter_model.motion_state import ErrorCode, MotionState

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from dexter_driver.tf_publisher import frame_prefix
+from dexter_driver.servo.tf_publisher import frame_prefix
 from dexter_model import RobotModel
 from dexter_model.link_frames import LinkFrames
 from dexter_model.urdf import build_urdf, dh_fixed_transform

@@ -1,6 +1,6 @@
 """The driver's motion book: one motion at a time, refusal with busy, and the preemption of followed trajectories."""
 
-from dexter_driver.motion import MotionBook
+from dexter_driver.motions.motion import MotionBook
 from dexter_interfaces.msg import MotionRequest, MotionStatus
 from dexter_model.motion_state import ErrorCode, MotionState
 

@@ -6,7 +6,7 @@ from rclpy.serialization import deserialize_message, serialize_message
 from rosgraph_msgs.msg import Clock
 from sensor_msgs.msg import JointState
 
-from dexter_driver.raw_states import ClockBytes, JointStateBytes
+from dexter_driver.servo.raw_states import ClockBytes, JointStateBytes
 from dexter_model import RobotModel
 
 NAMES = RobotModel.from_yaml("dexter").joint_names

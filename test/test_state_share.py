@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from dexter_driver import state_share
-from dexter_driver.readings import fill_read_arm_c, fill_read_arm_q, fill_unavailable
+from dexter_driver.reads import state_share
+from dexter_driver.reads.readings import fill_read_arm_c, fill_read_arm_q, fill_unavailable
 from dexter_interfaces.srv import ReadArmC, ReadArmQ
 from dexter_model import RobotModel
 

@@ -2,7 +2,7 @@
 
 from rclpy.serialization import deserialize_message, serialize_message
 
-from dexter_driver.raw_states import JointStateBytes
+from dexter_driver.servo.raw_states import JointStateBytes
 from dexter_interfaces.msg import JointCommand
 from dexter_model import RobotModel
 from dexter_testing import transport_floor

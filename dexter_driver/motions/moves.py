@@ -69,7 +69,7 @@ class MoveRunner:
         The driver node (publisher of ``motion_request``, subscriber counts).
     core : dexter_driver.hardware.core.DriverCore
         The servo core (measurement, hold, stop).
-    book : dexter_driver.motion.MotionBook
+    book : dexter_driver.motions.motion.MotionBook
         The one motion.
     response_timeout : float
         Wall s for planner and controller to accept a move.

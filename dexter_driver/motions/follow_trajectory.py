@@ -13,7 +13,7 @@ semantics of joint_trajectory_controller where they are documented (README,
   goal alone;
 - a valid goal becomes a ``TYPE_TRAJECTORY`` motion request (planner: spline
   through the points; controller: tracking with the goal's tolerances), run
-  by the driver's :class:`~dexter_driver.moves.MoveRunner` like every move;
+  by the driver's :class:`~dexter_driver.motions.moves.MoveRunner` like every move;
 - a new valid goal preempts the running goal (ABORTED, ``INVALID_GOAL``, as
   joint_trajectory_controller on Jazzy does); a Dexter service move running
   refuses it (busy), and the Dexter services refuse to start while a goal runs;
@@ -103,7 +103,7 @@ class FollowTrajectoryServer:
         Robot (joint names and limits).
     core : dexter_driver.hardware.core.DriverCore
         The servo core (measured state).
-    moves : dexter_driver.moves.MoveRunner
+    moves : dexter_driver.motions.moves.MoveRunner
         Runs the motion.
     start_tolerance : float
         Largest distance of a first point at time 0 from the measured position, rad.

@@ -1,6 +1,6 @@
 """The servo loop thread of the driver: paced physics steps, state publication, lockstep with the controller.
 
-The loop runs the driver's servo cycle (:mod:`dexter_driver.servo_cycle`): every
+The loop runs the driver's servo cycle (:mod:`dexter_driver.servo.servo_cycle`): every
 control period it steps the servo core (physics + PID) and writes the encoder
 reading to the read server's shared memory; every ``decimation`` steps it takes
 the waiting ``joint_command`` messages, publishes ``joint_states``, ``ee_pose``
@@ -62,17 +62,17 @@ class ServoLoop:
         The driver node (publishers, context, namespace).
     core : dexter_driver.hardware.core.DriverCore
         The servo core.
-    book : dexter_driver.motion.MotionBook
+    book : dexter_driver.motions.motion.MotionBook
         The motion book (busy, pending, lockstep state).
-    gate : dexter_driver.command_gate.CommandGate
+    gate : dexter_driver.servo.command_gate.CommandGate
         Applies the commands taken.
     settings : dexter_driver.settings.DriverSettings
         Mode, rates and timeouts.
     epoch_ns : int
         Offset added to sim-time stamps (wall time at start in realtime mode, 0 in fast mode), ns.
-    share : dexter_driver.state_share.StateWriter or None
+    share : dexter_driver.reads.state_share.StateWriter or None
         Shared encoder reading for the read-server process.
-    tf : dexter_driver.tf_publisher.TfPublisher or None
+    tf : dexter_driver.servo.tf_publisher.TfPublisher or None
         Publishes /tf from the states (decimated by itself); also names the frame of ee_pose.
     """
 

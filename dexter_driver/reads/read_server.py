@@ -3,13 +3,13 @@
 The driver starts it (``read_server:=process``, the default) so that reading
 the arm never competes with the 1 kHz servo loop for the driver's GIL: this
 process holds no simulation, only the latest encoder reading, which the servo
-loop writes every step (:mod:`dexter_driver.state_share`). It serves both
+loop writes every step (:mod:`dexter_driver.reads.state_share`). It serves both
 services from one wait set built once, without an executor: a request costs a
 take, an FK for ``read_arm_c``, and a send.
 
 It is an internal helper, not a node to start by hand::
 
-    python -m dexter_driver.read_server --state-fd FD --parent-pid PID --ros-args -r __ns:=/dexter -p config:=...
+    python -m dexter_driver.reads.read_server --state-fd FD --parent-pid PID --ros-args -r __ns:=/dexter -p config:=...
 
 It exits when the driver exits (parent-death signal, checked again at
 start-up), on SIGINT / SIGTERM, and when the servo loop reports it stopped
@@ -52,7 +52,7 @@ class ReadServer:
     ----------
     node : rclpy.node.Node
         The helper's node.
-    reader : dexter_driver.state_share.StateReader
+    reader : dexter_driver.reads.state_share.StateReader
         Shared encoder reading.
     model : dexter_model.RobotModel
         Robot model (units, FK, elbow angle).
@@ -109,14 +109,14 @@ class ReadServer:
 
 
 def main(argv=None):
-    """Entry of ``python -m dexter_driver.read_server`` (started by the driver)."""
+    """Entry of ``python -m dexter_driver.reads.read_server`` (started by the driver)."""
     argv = sys.argv if argv is None else argv
     ensure_localhost_discovery()
     import rclpy
     from rclpy.executors import ExternalShutdownException
     from rclpy.utilities import remove_ros_args
 
-    parser = argparse.ArgumentParser(prog="dexter_driver.read_server", description=__doc__.split("\n\n")[0])
+    parser = argparse.ArgumentParser(prog="dexter_driver.reads.read_server", description=__doc__.split("\n\n")[0])
     parser.add_argument("--state-fd", type=int, required=True, help="inherited descriptor of the shared state")
     parser.add_argument("--parent-pid", type=int, required=True, help="pid of the driver")
     args = parser.parse_args(remove_ros_args(argv)[1:])

@@ -23,7 +23,7 @@ class LockstepRule:
 
     Parameters
     ----------
-    book : dexter_driver.motion.MotionBook
+    book : dexter_driver.motions.motion.MotionBook
         The motion book.
     lifecycle : dexter_driver.hardware.lifecycle.MotionLifecycle
         How the motions ended (final holds applied, watchdog trips).

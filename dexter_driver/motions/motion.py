@@ -22,7 +22,7 @@ from rclpy.task import Future
 from dexter_common.drops import DropReason
 from dexter_model.motion_state import ErrorCode, MotionState
 
-from .hardware.lifecycle import MotionLifecycle
+from ..hardware.lifecycle import MotionLifecycle
 
 PENDING = MotionState.PENDING
 

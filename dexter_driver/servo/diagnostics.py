@@ -4,7 +4,7 @@ import time
 
 from diagnostic_msgs.msg import DiagnosticArray, DiagnosticStatus, KeyValue
 
-from .hardware.servo_kernel import kernel_name
+from ..hardware.servo_kernel import kernel_name
 
 
 class LoopDiagnostics:
@@ -30,9 +30,9 @@ class LoopDiagnostics:
         ----------
         core : dexter_driver.hardware.core.DriverCore
             Steps, rate and statistics.
-        loop : dexter_driver.servo_loop.ServoLoop
+        loop : dexter_driver.servo.servo_loop.ServoLoop
             Loop CPU time and pacer counters.
-        supervisor : dexter_driver.read_supervisor.ReadServerSupervisor or None
+        supervisor : dexter_driver.reads.read_supervisor.ReadServerSupervisor or None
             The read-server process (None: served by the node).
         stamp : builtin_interfaces.msg.Time
             Header stamp.

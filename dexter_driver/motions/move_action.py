@@ -1,6 +1,6 @@
 """The ``move_arm`` action (dexter_interfaces/action/MoveArm): Dexter moves with feedback and cancel.
 
-A goal runs through the driver's :class:`~dexter_driver.moves.MoveRunner`, the path of the move
+A goal runs through the driver's :class:`~dexter_driver.motions.moves.MoveRunner`, the path of the move
 services and of the FollowJointTrajectory server: it becomes the MotionRequest its move service would
 send (:func:`motion_request`), so validation, the one-motion policy, the planner/controller hand-shake
 and completion are those of the services. This module adds what a service cannot do:
@@ -11,7 +11,7 @@ and completion are those of the services. This module adds what a service cannot
   its limit, then holds);
 - a result with an error code (``MoveArm.Result.ERROR_*``) and the final errors against the goal.
 
-Each goal has its own :class:`~dexter_driver.goal_run.GoalRun` (by goal id): a goal refused while
+Each goal has its own :class:`~dexter_driver.motions.goal_run.GoalRun` (by goal id): a goal refused while
 another runs leaves the running goal's feedback and cancel alone.
 """
 
@@ -64,8 +64,8 @@ def result_code(outcome, canceled):
 
     Parameters
     ----------
-    outcome : dexter_driver.moves.Outcome
-        How :meth:`~dexter_driver.moves.MoveRunner.run` ended (``state`` None: refused before a motion opened).
+    outcome : dexter_driver.motions.moves.Outcome
+        How :meth:`~dexter_driver.motions.moves.MoveRunner.run` ended (``state`` None: refused before a motion opened).
     canceled : bool
         A cancel of this goal was accepted.
     """
@@ -115,7 +115,7 @@ class MoveArmServer:
         The driver's robot model (units, limits, FK).
     core : dexter_driver.hardware.core.DriverCore
         The servo core (measured state).
-    moves : dexter_driver.moves.MoveRunner
+    moves : dexter_driver.motions.moves.MoveRunner
         Runs each goal's motion, as it runs the move services'.
     callback_group : rclpy.callback_groups.CallbackGroup
         A reentrant group shared with the services (the goal awaits the motion's end).

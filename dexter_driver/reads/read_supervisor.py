@@ -1,4 +1,4 @@
-"""Starts, watches and stops the read-service process (:mod:`dexter_driver.read_server`).
+"""Starts, watches and stops the read-service process (:mod:`dexter_driver.reads.read_server`).
 
 Linux sends the helper its parent-death signal when the *thread* that started
 it ends, so the driver starts and restarts it from the main thread (node
@@ -17,7 +17,7 @@ class ReadServerSupervisor:
 
     Parameters
     ----------
-    share : dexter_driver.state_share.StateWriter
+    share : dexter_driver.reads.state_share.StateWriter
         The shared memory the process reads (its descriptor is inherited).
     namespace : str
         The driver's namespace: the services keep the driver's names.
@@ -45,7 +45,7 @@ class ReadServerSupervisor:
 
     def start(self):
         """Start the process."""
-        args = [sys.executable, "-m", "dexter_driver.read_server", "--state-fd", str(self.share.fd),
+        args = [sys.executable, "-m", "dexter_driver.reads.read_server", "--state-fd", str(self.share.fd),
                 "--parent-pid", str(os.getpid()), "--ros-args", "-r", f"__ns:={self.namespace}",
                 "-r", f"__node:={NODE_NAME}", "-p", f"config:={self.config_name}"]
         for rule in self.remaps:

@@ -37,7 +37,7 @@ class CommandGate:
     ----------
     core : dexter_driver.hardware.core.DriverCore
         The servo core.
-    book : dexter_driver.motion.MotionBook
+    book : dexter_driver.motions.motion.MotionBook
         The motion the commands must belong to; it shares the core's motion lifecycle.
     epoch_ns : int
         Wall-clock offset of the stamps (0 in fast mode), ns.

@@ -9,7 +9,7 @@ command answering the state, and after a motion's final hold for that motion's
 end, so that the closed loop does not depend on the machine's speed.
 
 The waiting itself is the caller's (:class:`Waits`): the driver node's servo
-loop (:mod:`dexter_driver.servo_loop`) waits on the wall clock and its
+loop (:mod:`dexter_driver.servo.servo_loop`) waits on the wall clock and its
 ``joint_command`` wait set; the closed-loop harness
 (:mod:`dexter_testing.closed_loop`) has the controller answer each state at once
 and only advances a clock of its own.
@@ -58,9 +58,9 @@ class ServoCycle:
     ----------
     core : dexter_driver.hardware.core.DriverCore
         Stepped once a control period.
-    book : dexter_driver.motion.MotionBook
+    book : dexter_driver.motions.motion.MotionBook
         Its pending and running motion (the book shares the core's motion lifecycle).
-    gate : dexter_driver.command_gate.CommandGate
+    gate : dexter_driver.servo.command_gate.CommandGate
         What every command answering a state goes through to the core.
     settings : dexter_driver.settings.DriverSettings
         Decimation and the lockstep's timeouts.

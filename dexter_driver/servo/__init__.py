@@ -1,0 +1,1 @@
+"""The servo loop: the thread that steps the core, publishes the states and takes the commands, the ROS-free servo cycle and fast mode's lockstep rule, the command gate, and what the loop publishes besides (raw joint_states and /clock, /tf, diagnostics)."""
