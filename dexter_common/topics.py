@@ -29,6 +29,15 @@ STOP = "stop"
 #: The Dexter moves as an action (dexter_interfaces/action/MoveArm), with feedback and cancel.
 MOVE_ARM = "move_arm"
 
+#: Simulation control (simulation_interfaces), named as Gazebo's ros_gz_sim names them, in the arm's namespace.
+GET_SIMULATOR_FEATURES = "get_simulator_features"
+RESET_SIMULATION = "reset_simulation"
+GET_SIMULATION_STATE = "get_simulation_state"
+SET_SIMULATION_STATE = "set_simulation_state"
+STEP_SIMULATION = "step_simulation"
+#: The SimulateSteps action: steps with feedback and cancel.
+SIMULATE_STEPS = "simulate_steps"
+
 #: The internal topics between driver, planner and controller: every message counts. Anyone on the domain
 #: can publish on them, and a reader keeps only the newest ``depth`` samples not yet taken: with 10, a
 #: burst of foreign commands evicted the controller's command before the servo loop took it (a flood of
