@@ -265,15 +265,17 @@ def _lines_with(module, text):
 
 
 def thread_cpu(pid):
-    """``{tid: (name, CPU s)}`` of every thread of process ``pid`` now (empty once it is gone)."""
+    """``{tid: (name, CPU s)}`` of every thread of process ``pid`` now (empty once it is gone): the time on a CPU
+    from ``/proc/<pid>/task/<tid>/schedstat`` (ns; ``stat``'s clock ticks, 10 ms, are too coarse for a thread
+    over a move)."""
     threads = {}
     for task in Path(f"/proc/{pid}/task").glob("*"):
         try:
             comm = (task / "comm").read_text().strip()
-            fields = (task / "stat").read_text().rsplit(")", 1)[1].split()
-        except OSError:
+            on_cpu_ns = int((task / "schedstat").read_text().split()[0])
+        except (OSError, ValueError, IndexError):
             continue
-        threads[int(task.name)] = (comm, (int(fields[11]) + int(fields[12])) / os.sysconf("SC_CLK_TCK"))
+        threads[int(task.name)] = (comm, on_cpu_ns * 1e-9)
     return threads
 
 
@@ -284,22 +286,23 @@ def add_thread_cpu(total, before, after):
         total[tid] = (name, total.get(tid, (name, 0.0))[1] + spent)
 
 
-def thread_groups(total, pid):
-    """CPU s of ``total`` (``{tid: (name, s)}``) by group: the main thread (the executor), the busiest other
-    Python thread (the driver's servo loop), the other Python threads, the middleware's (``dds.*``)."""
+def thread_groups(total, pid, loop=False):
+    """CPU s of ``total`` (``{tid: (name, s)}``) by group: the main thread (the executor), the middleware's
+    (``dds.*``), the other threads; with ``loop``, the busiest of those apart (the driver's servo loop). Groups
+    of less than a millisecond are left out."""
     groups = Counter()
     python = {tid: s for tid, (name, s) in total.items() if tid != pid and not name.startswith("dds.")}
-    busiest = max(python, key=python.get) if python else None
+    busiest = max(python, key=python.get) if python and loop else None
     for tid, (name, seconds) in total.items():
         if tid == pid:
             groups["main thread"] += seconds
         elif name.startswith("dds."):
             groups["DDS threads"] += seconds
         elif tid == busiest:
-            groups["busiest other thread"] += seconds
+            groups["the servo loop"] += seconds
         else:
             groups["other threads"] += seconds
-    return groups
+    return {group: seconds for group, seconds in groups.items() if seconds >= 1e-3}
 
 
 def mean_us(values_ns):

@@ -205,7 +205,8 @@ def run(transmission, quick, profile=True, commands=True, keep_profiles=None):
                         cpu[name] += cpu1[name] - cpu0[name]
                     for name, total in threads[kind].items():
                         add_thread_cpu(total, threads0[name], threads1[name])
-        groups = {kind: {name: thread_groups(total, nodes[name].pid) for name, total in by_node.items()}
+        groups = {kind: {name: thread_groups(total, nodes[name].pid, loop=name == "driver")
+                         for name, total in by_node.items()}
                   for kind, by_node in threads.items()}
         parts, notes = {}, []
         if not profile:

@@ -163,8 +163,7 @@ def cycle_section(result, floors):
                 states = result.kind_sim_s[kind] * 1e9 / STATE_PERIOD_NS
                 seconds = result.thread_cpu_s[kind][node].get(group, 0.0)
                 return f(1e6 * seconds / states if states else None)
-            label = "the servo loop" if node == "driver" and group == "busiest other thread" else group
-            add(f"CPU {node}, {label}", "/proc per thread, measured moves, per state of motion", cpu)
+            add(f"CPU {node}, {group}", "/proc per thread, measured moves, per state of motion", cpu)
     print(f"-- per cycle, {result.transmission}: us per state period by move kind; legs as mean (median / p90) "
           f"over {' / '.join(str(len(measured[k])) for k in KINDS)} lockstep periods of the measured moves --")
     print(table(["part", *KINDS, "how"], rows, "l" + "r" * len(KINDS) + "l"))
