@@ -9,7 +9,7 @@ import argparse
 import signal
 import sys
 
-from . import fk, move, read, stop
+from . import fk, move, read, sim, stop
 from .command_line import parse, run_command
 from .common import EXIT_INTERRUPTED, ros_options
 
@@ -29,6 +29,7 @@ def build_parser():
     read.add_parsers(sub, ros)
     move.add_parsers(sub, ros)
     stop.add_parser(sub, ros)
+    sim.add_parsers(sub, ros)
     from . import plot, record, snapshot, watch
 
     watch.add_parser(sub, ros)

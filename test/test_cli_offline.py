@@ -15,7 +15,8 @@ from dexter_cli.progress import ProgressLine, progress_line
 from dexter_cli.session import normalize_namespace
 from dexter_cli.up import describe_exit, namespace_of, node_command
 
-COMMANDS = ["up", "q", "c", "move-q", "move-c", "move-c7", "stop", "watch", "plot", "snapshot", "record", "fk", "ik"]
+COMMANDS = ["up", "q", "c", "move-q", "move-c", "move-c7", "stop", "reset", "pause", "play", "step", "sim", "watch",
+            "plot", "snapshot", "record", "fk", "ik"]
 
 
 def test_every_command_has_help():
