@@ -43,7 +43,7 @@ STAMP_OFFSET = 4
 STAMP = struct.Struct("<iI")
 #: Sim time between two states, ns (the suite's 250 Hz state rate).
 STATE_PERIOD_NS = 4_000_000
-#: Wall seconds a round may take before its state counts as lost (and the next one is sent).
+#: Wall seconds a round may take before its state counts as lost (and the next one is sent), by default.
 ROUND_TIMEOUT_S = 1.0
 #: Printed before the JSON figures of each end.
 PING_TAG, ECHO_TAG = "FLOOR", "ECHO"
@@ -122,8 +122,10 @@ def _stats_us(values_ns):
             "mean": statistics.fmean(ordered) * 1e-3}
 
 
-def ping(path, rounds, warm_up):
-    """The driver's end: ``warm_up + rounds`` states out, each answer waited for; prints the figures."""
+def ping(path, rounds, warm_up, round_timeout_s=ROUND_TIMEOUT_S):
+    """The driver's end: ``warm_up + rounds`` states out, each answer waited for up to ``round_timeout_s`` wall
+    seconds (else counted lost); prints the figures."""
+    from rclpy.duration import Duration
     from sensor_msgs.msg import JointState
 
     from dexter_common import topics
@@ -153,17 +155,18 @@ def ping(path, rounds, warm_up):
         else:
             state.header.stamp.sec, state.header.stamp.nanosec = sec, nanosec
             publisher.publish(state)
-        if last:
+        if last:  # the echo's cue to stop: delivered before this process and its writer go away
+            publisher.wait_for_all_acked(Duration(seconds=10.0 * round_timeout_s))
             break
-        wanted, deadline = k * STATE_PERIOD_NS, time.monotonic() + ROUND_TIMEOUT_S
+        wanted, deadline = k * STATE_PERIOD_NS, time.monotonic() + round_timeout_s
         while time.monotonic() < deadline:
             if path == "raw":
-                waiter.wait(ROUND_TIMEOUT_S * 1e9)
+                waiter.wait(round_timeout_s * 1e9)
                 taken = take_message(subscription)
                 if taken is not None and raw_stamp_ns(taken) == wanted:
                     break
             else:
-                waiter.spin_once(timeout_sec=ROUND_TIMEOUT_S)
+                waiter.spin_once(timeout_sec=round_timeout_s)
                 if answered and answered[-1] == wanted:
                     break
         else:
@@ -233,9 +236,10 @@ def tagged(output, tag):
     return None
 
 
-def measure(path, rounds, warm_up=200, timeout_s=120.0):
+def measure(path, rounds, warm_up=200, timeout_s=120.0, round_timeout_s=ROUND_TIMEOUT_S):
     """Run both ends as processes of this interpreter (the caller's environment: domain, discovery range)
-    on ``path``; returns ``(ping figures, echo figures)`` as they printed them.
+    on ``path`` (``timeout_s``: wall s for the whole exchange; ``round_timeout_s``: for one round, see
+    :func:`ping`); returns ``(ping figures, echo figures)`` as they printed them.
 
     Raises
     ------
@@ -246,7 +250,8 @@ def measure(path, rounds, warm_up=200, timeout_s=120.0):
 
     module = [sys.executable, "-m", __name__]
     echo_end = ChildProcess(module + ["echo", "--path", path], f"floor-echo-{path}")
-    ping_end = ChildProcess(module + ["ping", "--path", path, "--rounds", rounds, "--warm-up", warm_up],
+    ping_end = ChildProcess(module + ["ping", "--path", path, "--rounds", rounds, "--warm-up", warm_up,
+                                      "--round-timeout", round_timeout_s],
                             f"floor-ping-{path}")
     try:
         ping_end.process.wait(timeout_s)
@@ -269,9 +274,11 @@ def main(argv=None):
     parser.add_argument("--path", choices=("raw", "executor"), default="raw")
     parser.add_argument("--rounds", type=int, default=2000, help="measured round trips (ping)")
     parser.add_argument("--warm-up", type=int, default=200, help="round trips left out first (ping)")
+    parser.add_argument("--round-timeout", type=float, default=ROUND_TIMEOUT_S,
+                        help="wall s before a round counts as lost (ping)")
     args = parser.parse_args(argv)
     if args.role == "ping":
-        ping(args.path, args.rounds, args.warm_up)
+        ping(args.path, args.rounds, args.warm_up, args.round_timeout)
     else:
         echo(args.path)
     return 0

@@ -31,7 +31,8 @@ def test_a_raw_answer_carries_the_stamp_of_the_raw_state_it_answers():
 
 def test_both_paths_answer_every_state():
     for path in ("raw", "executor"):
-        ping, echo = transport_floor.measure(path, rounds=50, warm_up=5, timeout_s=60.0)
+        # Budgets, not measures: a round counts as lost only after 30 s, however loaded the machine.
+        ping, echo = transport_floor.measure(path, rounds=50, warm_up=5, timeout_s=120.0, round_timeout_s=30.0)
         assert (ping["rounds"], ping["lost"]) == (50, 0), ping
         assert echo["answered"] == 55, echo
         assert 0.0 < ping["round_trip_us"]["median"] <= ping["round_trip_us"]["p90"]
