@@ -33,5 +33,8 @@ setup(
             "dexter_planner = dexter_planner.node:main",
             "dexter_controller = dexter_control.node:main",
         ],
+        # The dexter_arm fixture for users' own integration tests: a plain `pytest` loads it (it imports
+        # only pytest until a test asks for the fixture).
+        "pytest11": ["dexter = dexter_testing.user_plugin"],
     },
 )

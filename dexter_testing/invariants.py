@@ -70,11 +70,13 @@ class JointStateMonitor:
         The robot whose limits apply.
     name : str
         Node name.
+    context : rclpy.context.Context, optional
+        Context of its node (default: the global one).
     """
 
     TYPE = "sensor_msgs/msg/JointState"
 
-    def __init__(self, model, name="dexter_joint_state_monitor"):
+    def __init__(self, model, name="dexter_joint_state_monitor", context=None):
         from .client import RosClient
 
         self.model = model
@@ -82,7 +84,7 @@ class JointStateMonitor:
         self._new = []            # (topic, stamp s, text) since the last take_new()
         self._more = 0            # violations since then beyond KEPT, only counted
         self.received = {}        # topic -> messages checked
-        self._client = RosClient(name)
+        self._client = RosClient(name, context=context)
         self._subscribed = set()
         self._timer = self._client.node.create_timer(0.5, self._scan)
 
@@ -132,5 +134,36 @@ class JointStateMonitor:
             lines.append(f"... and {more} more messages")
         return "joint_states left the robot's limits:\n  " + "\n  ".join(lines)
 
+    def new_report(self):
+        """The report of the violations received since the last check (:meth:`take_new`), or ""."""
+        violations, more = self.take_new()
+        return self.report(violations, more) if violations else ""
+
     def close(self):
         self._client.close()
+
+
+def checked_phase(find_monitor):
+    """Body of a pytest hook wrapper around one test phase: a violation that the monitor received meanwhile
+    fails the phase, or is added as a note to the failure it already has.
+
+    ``find_monitor()`` returns the monitor, or None (no check), once the phase has run: the phase may be the
+    set-up that starts it.
+    """
+    import pytest
+
+    def new_report():
+        monitor = find_monitor()
+        return monitor.new_report() if monitor is not None else ""
+
+    try:
+        result = yield
+    except BaseException as error:
+        report = new_report()
+        if report:
+            error.add_note(report)
+        raise
+    report = new_report()
+    if report:
+        pytest.fail(report, pytrace=False)
+    return result
