@@ -46,6 +46,8 @@ from .servo.diagnostics import LoopDiagnostics
 from .servo.servo_loop import ServoLoop
 from .servo.tf_publisher import TfPublisher, frame_prefix
 from .settings import DriverSettings, ReadServerKind
+from .sim_control.control import SimulationControl, initial_position
+from .sim_control.server import SimControlServer
 
 NODE_NAME = "dexter_driver"
 
@@ -66,6 +68,9 @@ class DriverNode(Node):
         p = declare_all(self, DriverSettings, self.model.config)
         self.p = p
         self.core = DriverCore(self.model, **p.core_options())
+        self.initial_q = initial_position(self.model, p.initial_q)
+        if not (self.initial_q == self.model.home).all():
+            self.core.reset(self.initial_q)
         urdf = build_urdf(self.model, payload=p.payload)
         self.declare_parameter("robot_description", urdf)
         # Realtime stamps look like wall time; fast-mode stamps are sim time from 0 (published on /clock).
@@ -73,6 +78,8 @@ class DriverNode(Node):
         self.book = MotionBook(self.core.lifecycle)
         self.drops = DropCounter()
         self.moves = MoveRunner(self, self.core, self.book, p.response_timeout, self.epoch_ns, self.drops)
+        self.sim_control = SimulationControl(p.fast, p.max_sim_steps, wake_loop=self.book.wake)
+        self.moves.paused = lambda: self.sim_control.paused
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, topics.STREAM_DEPTH)
         self.diagnostics = LoopDiagnostics(f"{self.get_fully_qualified_name()}: servo loop", p.mode)
         # The move services await the motion's end: every callback shares a reentrant group so that
@@ -120,7 +127,9 @@ class DriverNode(Node):
         gate = CommandGate(self.core, self.book, self.epoch_ns, self.drops, p.allow_direct_commands,
                            math.radians(p.max_command_jump_deg),
                            lambda text: self.get_logger().warning(text, throttle_duration_sec=1.0))
-        self.loop = ServoLoop(self, self.core, self.book, gate, p, self.epoch_ns, self._share, self.tf)
+        self.loop = ServoLoop(self, self.core, self.book, gate, p, self.epoch_ns, self.sim_control, self._share,
+                              self.tf)
+        self.sim_server = SimControlServer(self, self.sim_control, self.loop, self.moves, self.initial_q, group)
         self.loop.start()
         self.get_logger().info(
             f"Dexter driver up: mode {p.mode}, {p.control_rate_hz:.0f} Hz servo, "
@@ -173,6 +182,7 @@ class DriverNode(Node):
         """Stop the loop thread and the read server, and release the simulation."""
         self.loop.close()
         self.move_action.destroy()
+        self.sim_server.destroy()
         if self.read_supervisor is not None:
             self.read_supervisor.stop()
         if self._share is not None:

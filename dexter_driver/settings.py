@@ -81,6 +81,13 @@ class DriverSettings(SettingsBase):
     world_frame: str = setting("parent frame of base_link on /tf_static (never prefixed)", default="world")
     mount_x_m: float = setting("x of base_link in the world frame, m", default=0.0, low=-100.0, high=100.0)
     mount_y_m: float = setting("y of base_link in the world frame, m", default=0.0, low=-100.0, high=100.0)
+    initial_q: str = setting(
+        "where a reset of the simulation (reset_simulation, SCOPE_STATE) puts the arm, at rest: home, or one "
+        "angle per joint in degrees of the move services' convention, comma-separated (J1 first)",
+        default="home")
+    max_sim_steps: int = setting(
+        "fast mode: largest number of control periods one step_simulation request or simulate_steps goal may "
+        "ask for (a larger request is refused)", default=100000, low=1, high=100000000)
     mount_yaw_deg: float = setting("rotation of base_link about the world z axis, deg", default=0.0, low=-180.0,
                                    high=180.0)
 

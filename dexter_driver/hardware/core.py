@@ -142,6 +142,8 @@ class DriverCore:
         self._slot.take()
         self._forget_commands()
         self._last_effort = self._zeros
+        self.watchdog_tripped = False
+        self._command_motion, self._planned_ends_seen = 0, self.lifecycle.planned_ends
         if self.drive is None:
             self.sim.reset(q)
             self.encoders.reset(q)
@@ -153,8 +155,23 @@ class DriverCore:
         self.pid.reset(q_meas, integral_torque=holding)
         self._hold = q_meas.tolist()
         self._horizon = None
-        self._measurement = Measurement(0.0, 0, q_meas.tolist(), [0.0] * self.n,
+        self._measurement = Measurement(self.time, self.stamp_ns(), q_meas.tolist(), [0.0] * self.n,
                                         np.asarray(holding, dtype=float).tolist(), self.sim.link_state())
+
+    def restart_time(self):
+        """Simulated time starts again from 0 (loop thread only); the arm holds where it is measured.
+
+        A command or stop ramp is timed on the old time line: it is dropped, and the arm holds its measured
+        position with the integrators at the holding torque there (as at the end of a controlled stop).
+        """
+        self._slot.take()
+        m = self._measurement
+        if self._horizon is not None:
+            self._enter_hold(m.values[0], stopped=True)
+        self._forget_commands()
+        self._steps = 0
+        with self._lock:
+            self._measurement = Measurement(0.0, 0, *m.values, m.truth)
 
     def _reset_cable(self, q, settled):
         """Encoders reading ``q`` (rad), links at rest on the cables (see :meth:`reset`); returns q_meas."""

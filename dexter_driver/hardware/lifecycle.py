@@ -157,6 +157,12 @@ class MotionLifecycle:
         with self.lock:
             self._final_hold = self._closed.motion_id
 
+    def forget_final_hold(self):
+        """A reset: no final hold is waited for or applied any more (it was of the state before the reset)."""
+        with self.lock:
+            self._final_hold = self._closed.motion_id
+            self._unseen_final_hold = 0
+
     def take_applied_final_hold(self):
         """The motion whose final hold was applied since the last call (0: none); the servo loop waits
         for that motion's end before it steps on."""

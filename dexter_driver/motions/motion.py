@@ -226,6 +226,14 @@ class MotionBook:
             self._close(record, MotionState.STOPPED, message, ErrorCode.STOPPED_BY_REQUEST)
             return record.motion_id
 
+    def postpone(self, deadline):
+        """Give a pending motion's planner and controller until ``deadline`` (wall s) at least: the simulation
+        is paused, and the controller checks a request only against a state at or after it."""
+        with self._cv:
+            record = self._current
+            if record is not None and record.state == PENDING:
+                record.deadline = max(record.deadline, deadline)
+
     def resend_due(self, now, interval):
         """The pending request to publish again (a node that joined late may have missed it), or None."""
         with self._cv:

@@ -86,6 +86,8 @@ class MoveRunner:
         self.request_pub = node.create_publisher(MotionRequest, topics.MOTION_REQUEST, topics.RELIABLE)
         #: motion id -> callable(MotionStatus) of the front end that waits for that motion.
         self._listeners = {}
+        #: True while the simulation is paused (simulation control): a pending motion's answer waits for steps.
+        self.paused = lambda: False
 
     def missing_node(self):
         """Why no motion can run now (planner or controller absent), or ""."""
@@ -235,6 +237,8 @@ class MoveRunner:
     def check_deadlines(self):
         """Re-send an unanswered request; fail a motion whose planner/controller went silent (wall budget)."""
         now = time.monotonic()
+        if self.paused():
+            self.book.postpone(now + self.response_timeout)
         again = self.book.resend_due(now, RESEND_INTERVAL_S)
         if again is not None:
             self.request_pub.publish(again)

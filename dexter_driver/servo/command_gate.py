@@ -69,6 +69,10 @@ class CommandGate:
         #: Stamp of the newest state published, ns (set by the servo loop); no command may be newer.
         self.latest_state_ns = -1
 
+    def restart_time(self):
+        """Simulated time starts again from 0: no command or state of the old time line counts any more."""
+        self.last_stamp_ns = self.latest_state_ns = -1
+
     def _drop(self, reason, detail=""):
         self.drops.drop(JOINT_COMMAND, reason, detail)
         self.warn(f"joint_command dropped: {reason.value}" + (f" ({detail})" if detail else ""))

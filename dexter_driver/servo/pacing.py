@@ -62,6 +62,10 @@ class Pacer:
         self._anchor_wall = now
         self._anchor_step = step
 
+    def restart(self):
+        """The step count starts again (a reset of simulated time): the next step anchors the schedule anew."""
+        self._anchor_wall = None
+
     def pace(self, step, busy=lambda: False, wait=None):
         """Block until step number ``step`` may run.
 

@@ -70,15 +70,18 @@ class ServoLoop:
         Mode, rates and timeouts.
     epoch_ns : int
         Offset added to sim-time stamps (wall time at start in realtime mode, 0 in fast mode), ns.
+    control : dexter_driver.sim_control.control.SimulationControl
+        Play state, step requests and the jobs run in this thread (resets).
     share : dexter_driver.reads.state_share.StateWriter or None
         Shared encoder reading for the read-server process.
     tf : dexter_driver.servo.tf_publisher.TfPublisher or None
         Publishes /tf from the states (decimated by itself); also names the frame of ee_pose.
     """
 
-    def __init__(self, node, core, book, gate, settings, epoch_ns, share=None, tf=None):
+    def __init__(self, node, core, book, gate, settings, epoch_ns, control, share=None, tf=None):
         self.node, self.core, self.book, self.gate, self.settings = node, core, book, gate, settings
         self.share = share
+        self.control = control
         self.fast = settings.fast
         self.cycle = ServoCycle(core, book, gate, settings, epoch_ns)
         self.decimation = self.cycle.decimation
@@ -138,10 +141,13 @@ class ServoLoop:
                 self.share.mark_stopped()
 
     def _run(self):
-        cycle, share = self.cycle, self.share
+        cycle, share, control = self.cycle, self.share, self.control
         cpu_started = time.thread_time()
         while self._running:
             self.pacer.pace(self.core.steps, busy=self._busy_or_closing, wait=self.book.wait_for_change)
+            # Paused, stepping or a reset queued: the control grants the step (a reset: pace again first).
+            if not control.open and not control.wait_turn(self._is_running):
+                continue
             measurement, state = cycle.step()
             if share is not None:
                 share.write(measurement.time, measurement.values[0])
@@ -182,7 +188,30 @@ class ServoLoop:
             self.gate.apply(msg)
 
     def _busy_or_closing(self):
-        return self.book.busy() or not self._running
+        return self.book.busy() or not self._running or not self.control.open
+
+    def _is_running(self):
+        return self._running
+
+    def restart(self, reset, q):
+        """Loop thread, a job of the simulation control: carry out ``reset`` (a
+        :class:`~dexter_driver.sim_control.control.Reset`), the arm at rest at ``q`` (rad) for a state reset;
+        then publish the state it leaves at once, so that every node sees it (and a new time line) before any
+        request made from it."""
+        core = self.core
+        if reset.time:
+            core.restart_time()
+            self.gate.restart_time()
+            self.pacer.restart()
+            if self.tf is not None:
+                self.tf.restart()
+        if reset.state:
+            core.reset(q)
+        core.lifecycle.forget_final_hold()
+        m = core.measurement()
+        if self.share is not None:
+            self.share.write(m.time, m.values[0])
+        self.publish_state(m)
 
     def publish_state(self, m):
         """Publish the state of measurement ``m`` (joint_states, ee_pose, /clock in fast mode); returns its
@@ -244,6 +273,7 @@ class ServoLoop:
         """Stop the thread (waking a paused loop) and wait up to ``timeout`` s for it."""
         self._running = False
         self.book.wake()
+        self.control.wake()
         self._thread.join(timeout=timeout)
 
     def close(self):

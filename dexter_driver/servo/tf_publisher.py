@@ -100,6 +100,10 @@ class TfPublisher:
         self.static_pub.publish(TFMessage(transforms=[mount_tf, ee_tf]))
         self.description_pub.publish(String(data=urdf))
 
+    def restart(self):
+        """Simulated time starts again: the next state's transforms go out, as at start-up."""
+        self._countdown = 0
+
     def maybe_publish(self, stamp, position):
         """Count one state; at every ``every``-th, publish the joint transforms of ``position`` (list, rad)
         stamped ``stamp`` (builtin_interfaces/Time)."""
