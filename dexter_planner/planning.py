@@ -160,7 +160,10 @@ def _retime(model, solve, path, line, vmax, amax, settings):
         elif s == path.s[i]:
             Q[k] = path.positions[i]
         else:
-            solution = solve(float(s), path.positions[i])
+            # warm start on the chord between the path samples around s: on the path's branch, closer than
+            # either sample
+            f = (s - path.s[i]) / (path.s[i + 1] - path.s[i])
+            solution = solve(float(s), path.positions[i] + f * (path.positions[i + 1] - path.positions[i]))
             if not solution.success or np.abs(solution.q - path.positions[i]).max() > settings.max_joint_step_rad:
                 return _failure(f"IK of the sample at s = {s:.4f} of the slowed path leaves the path's branch: "
                                 f"{solution.reason or 'jump from the path sample before it'}",

@@ -159,6 +159,8 @@ class Newton:
         self.progress = float(progress)
         self.middle = [0.5 * (lo + hi) for lo, hi in zip(self.lower, self.upper)]
         self.null_inner = [(1.0 - self.null_zone) * 0.5 * (hi - lo) for lo, hi in zip(self.lower, self.upper)]
+        # the final configuration of the last attempt and its kinematics (frames, elbow terms or None)
+        self._last = (None, None)
 
     def iterate(self, q, goal, free, has_elbow, elbow, max_iterations, clamp=True):
         """One damped Newton attempt from ``q`` (a list, modified in place).
@@ -204,13 +206,22 @@ class Newton:
         it = 0
         de = offset = math.nan
         at_limit = clamp and any(q[j] <= lower[j] or q[j] >= upper[j] for j in free)
+        last_q, last_kinematics = self._last
         while True:
-            O, Z, R, p = frames(q)
+            if it == 0 and last_q == q:
+                # an attempt that starts where the last one ended (warm solves along a path): its
+                # kinematics are known, the same bits
+                O, Z, R, p, elbow_out = last_kinematics
+            else:
+                O, Z, R, p = frames(q)
+                elbow_out = None
             ex, ey, ez = gx - p[0], gy - p[1], gz - p[2]
             rx, ry, rz, theta = _rotation_error(R, G)
             pos2 = ex * ex + ey * ey + ez * ez
             if has_elbow:
-                angle, offset, gS, gE, gW = elbow_terms(O)
+                if elbow_out is None:
+                    elbow_out = elbow_terms(O)
+                angle, offset, gS, gE, gW = elbow_out
                 de = wrap_angle(elbow - angle)
                 ee = offset * de
                 merit = pos2 + theta * theta + ee * ee
@@ -283,6 +294,7 @@ class Newton:
             else:
                 for j, d in zip(free, dq):
                     q[j] += d
+        self._last = (list(q), (O, Z, R, p, elbow_out))
         pos = math.sqrt(pos2)
         if has_elbow:
             return Attempt(q, converged, it, pos, theta, abs(de), offset, merit)
