@@ -27,6 +27,24 @@ def cartesian(q):
     return MODEL.pose(q).tolist(), float(np.degrees(MODEL.elbow_angle(q)))
 
 
+def four_moves(client):
+    """The four waited-for moves (q, c, c7, q), each asserted to succeed; returns the final read_arm_q
+    ``(message, q)`` (the message names the sim time of the reading)."""
+    answers = [move_arm_q(client, Q_MOVE)]
+    p, elbow = cartesian(C_GOAL)
+    answers.append(client.call(MoveArmC, "/dexter/move_arm_c",
+                               MoveArmC.Request(p=p, elbow=elbow, velocity=1.0, wait=True), timeout=300.0))
+    p, elbow = cartesian(C7_GOAL)
+    answers.append(client.call(MoveArmC7, "/dexter/move_arm_c7", MoveArmC7.Request(
+        p=p, elbow=elbow, j0=float(np.degrees(C7_GOAL[0])), velocity=0.7, wait=True), timeout=300.0))
+    answers.append(client.call(MoveArmQ, "/dexter/move_arm_q",
+                               MoveArmQ.Request(q=MODEL.to_user(HOME).tolist(), velocity=0.6, wait=True),
+                               timeout=300.0))
+    assert all(a.success for a in answers), [a.message for a in answers]
+    final = client.call(ReadArmQ, "/dexter/read_arm_q")
+    return final.message, tuple(final.q)
+
+
 def run_sequence(transmission="cable"):
     """A fresh suite, four waited-for moves (q, c, c7, q); every joint state received, keyed by stamp."""
     # A long lockstep budget: on a loaded machine a state's command may come later than the default 0.5 s
@@ -36,20 +54,9 @@ def run_sequence(transmission="cable"):
     try:
         states = client.collect(JointState, "/dexter/joint_states", depth=100000)
         suite.wait_ready(client)
-        answers = [move_arm_q(client, Q_MOVE)]
-        p, elbow = cartesian(C_GOAL)
-        answers.append(client.call(MoveArmC, "/dexter/move_arm_c",
-                                   MoveArmC.Request(p=p, elbow=elbow, velocity=1.0, wait=True), timeout=300.0))
-        p, elbow = cartesian(C7_GOAL)
-        answers.append(client.call(MoveArmC7, "/dexter/move_arm_c7", MoveArmC7.Request(
-            p=p, elbow=elbow, j0=float(np.degrees(C7_GOAL[0])), velocity=0.7, wait=True), timeout=300.0))
-        answers.append(client.call(MoveArmQ, "/dexter/move_arm_q",
-                                   MoveArmQ.Request(q=MODEL.to_user(HOME).tolist(), velocity=0.6, wait=True),
-                                   timeout=300.0))
-        assert all(a.success for a in answers), [a.message for a in answers]
-        final = client.call(ReadArmQ, "/dexter/read_arm_q")
+        final = four_moves(client)
         observed = {(m.header.stamp.sec, m.header.stamp.nanosec): tuple(m.position) for m in states}
-        return observed, (final.message, tuple(final.q))
+        return observed, final
     finally:
         client.close()
         suite.stop()

@@ -94,10 +94,11 @@ class SimControlServer:
             future.set_result(True)
         for entry in self._feedback:
             batch, handle, reported = entry
-            if batch.completed != reported and handle.is_active:
-                entry[2] = batch.completed
-                handle.publish_feedback(SimulateSteps.Feedback(completed_steps=batch.completed,
-                                                               remaining_steps=batch.remaining))
+            completed = batch.completed  # read once: the loop thread counts on meanwhile
+            if completed != reported and handle.is_active:
+                entry[2] = completed
+                remaining = 0 if batch.canceled else batch.steps - completed
+                handle.publish_feedback(SimulateSteps.Feedback(completed_steps=completed, remaining_steps=remaining))
 
     async def _until(self, done):
         """Return once ``done()`` is true (checked at every wake-up by the loop thread)."""
