@@ -3,7 +3,6 @@ then each command as a process against a fast-mode suite serving the simulation_
 
 import argparse
 import json
-from pathlib import Path
 
 import numpy as np
 import pytest
@@ -15,11 +14,11 @@ from dexter_cli import sim
 from dexter_cli.common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK
 from dexter_cli.main import build_parser
 from dexter_model import RobotModel
+from sim_control import needs_driver_services
 
 MODEL = RobotModel.from_yaml("dexter")
 HOME_DEG = MODEL.to_user(MODEL.home)
 TARGET_Q = [20, 10, 50, 10, 40, 0, 30, 0]
-DRIVER = Path(__file__).resolve().parents[1] / "dexter_driver"
 
 
 class FakeSession:
@@ -143,15 +142,6 @@ def test_every_result_code_has_a_name_and_an_exit_code():
 
 
 # --- against a suite ----------------------------------------------------------------------------------------
-
-def driver_serves_simulation_control():
-    """True when the driver's source serves reset_simulation (the services came with the driver)."""
-    return any("RESET_SIMULATION" in path.read_text() for path in DRIVER.rglob("*.py"))
-
-
-needs_driver_services = pytest.mark.skipif(not driver_serves_simulation_control(),
-                                           reason="dexter_driver does not serve reset_simulation yet")
-
 
 def q_now():
     code, out, err = dexter_json("q")
