@@ -223,6 +223,7 @@ planner:
   max_joint_step_deg: 3.0         # largest joint change between two IK samples of a Cartesian path, deg
   max_bisections: 12              # halvings of a sample interval where the IK jumps: still a jump at 1/4096 refuses
   self_motion_sweep_deg: 360.0    # a refused move_arm_c line is followed again sweeping the self-motion each way, deg per line
+  goal_restarts: 10               # random restarts of the goal's IK before a Cartesian line (after the warm start and 10 library seeds)
   final_position_tolerance_mm: 0.01      # planned final configuration of a Cartesian move: position, mm
   final_orientation_tolerance_deg: 0.001 # ... orientation, deg
   final_elbow_tolerance_deg: 0.01        # ... elbow angle, deg

@@ -203,6 +203,10 @@ class CartesianLine:
             self.axis = np.array([0.0, 0.0, 1.0])
         # the angular velocity direction is fixed in the base frame
         self._w_dir = self.R0 @ self.axis * self.angle
+        # R(s) = R0 + sin(s theta) R0 K + (1 - cos(s theta)) R0 K^2 (Rodrigues, K = skew(axis)), as floats
+        k = _skew(self.axis)
+        self._rodrigues = tuple(tuple(float(v) for v in m.ravel()) for m in (self.R0, self.R0 @ k, self.R0 @ k @ k))
+        self._p0_delta = tuple(zip(map(float, self.p0), map(float, self.delta)))
 
         terms = [QUINTIC_PEAK_VELOCITY * self.length / vmax_lin,
                  QUINTIC_PEAK_VELOCITY * self.angle / vmax_ang]
@@ -268,6 +272,26 @@ class CartesianLine:
         T[:3, 3] = self.p0 + s * self.delta
         T[:3, :3] = self.R0 @ axis_angle_matrix(self.axis, s * self.angle)
         return T
+
+    def pose_rows(self, s):
+        """:meth:`pose_at` as nested lists of floats, for callers in a loop (a few us instead of tens).
+
+        Parameters
+        ----------
+        s : float
+            Path parameter in [0, 1] (not checked).
+
+        Returns
+        -------
+        list of list of float
+            The 4x4 homogeneous transform row by row [m].
+        """
+        a = s * self.angle
+        sn, c1 = math.sin(a), 1.0 - math.cos(a)
+        r = [a + sn * b + c1 * c for a, b, c in zip(*self._rodrigues)]
+        (x0, dx), (y0, dy), (z0, dz) = self._p0_delta
+        return [[r[0], r[1], r[2], x0 + s * dx], [r[3], r[4], r[5], y0 + s * dy], [r[6], r[7], r[8], z0 + s * dz],
+                [0.0, 0.0, 0.0, 1.0]]
 
     def sample(self, t):
         """Path state at one time.

@@ -194,9 +194,10 @@ def follow_path(model, ik, solve, s_grid, q_start, max_step, max_bisections, fre
     PathSamples
     """
     # Without a redundant joint the solution near the last sample is locally unique: a warm start predicted
-    # along the path converges to it. With one, a prediction would carry the last step's self-motion on
-    # (the redundant joints would drift on, not stay where the last sample left them).
-    predict = len(free) <= _TASK_ROWS
+    # along the path converges to it. With one, the prediction leaves out its self-motion part, which would
+    # otherwise carry on from sample to sample (the redundant joints would drift, not stay where the last
+    # sample left them).
+    unique, newton = len(free) <= _TASK_ROWS, ik.newton
     s_grid = np.asarray(s_grid, dtype=float)
     s_out = [float(s_grid[0])]
     q_out = [np.asarray(q_start, dtype=float)]
@@ -209,10 +210,11 @@ def follow_path(model, ik, solve, s_grid, q_start, max_step, max_bisections, fre
             s_a, q_a = s_out[-1], q_out[-1]
             if drift is not None:
                 warm = q_a + drift(q_a, target - s_a)
-            elif predict and len(s_out) > 1:
+            elif len(s_out) > 1:
                 # The joints change smoothly along s: the line through the last two samples predicts the
                 # next solution far closer than the last sample does (no Newton step or one instead of two).
-                warm = q_a + (q_a - q_out[-2]) * ((target - s_a) / (s_a - s_out[-2]))
+                ahead = (q_a - q_out[-2]) * ((target - s_a) / (s_a - s_out[-2]))
+                warm = q_a + (ahead if unique else newton.task_motion(q_a.tolist(), ahead, free))
             else:
                 warm = q_a
             solution = solve(target, warm)

@@ -248,7 +248,7 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
         return _failure(f"velocity {velocity_ratio} outside (0, 1]", ErrorCode.INVALID_GOAL)
     q_start = np.asarray(q_start, dtype=float)
     T_goal = np.asarray(T_goal, dtype=float)
-    goal = ik.solve(T_goal, elbow=elbow_goal, q0=q_start, j0=j0_goal)
+    goal = ik.solve(T_goal, elbow=elbow_goal, q0=q_start, j0=j0_goal, restarts=settings.goal_restarts)
     if not goal.success:
         return _failure(f"goal pose cannot be reached: {goal.reason}", ik_failure=goal.failure)
     T_start = model.fk(q_start)
@@ -274,7 +274,7 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
         if s >= 1.0:
             return ik.solve(T_goal, elbow=elbow_goal, q0=q_warm, j0=j0_goal, restarts=0)
         j0 = None if j0_goal is None else q_start[0] + s * j0_delta
-        return ik.solve(line.pose_at(s), elbow=elbow_start + s * elbow_delta, q0=q_warm, j0=j0, restarts=0)
+        return ik.solve(line.pose_rows(s), elbow=elbow_start + s * elbow_delta, q0=q_warm, j0=j0, restarts=0)
 
     free = list(range(model.n)) if j0_goal is None else list(range(1, model.n))
     path = follow_line(model, ik, solve, s_grid, q_start, settings.max_joint_step_rad,

@@ -34,6 +34,11 @@ class PlannerSettings(SettingsBase):
         "again sweeping the arm's self-motion at this rate, once each way: joint motion along the unit "
         "self-motion direction per whole line (at most a third of max_joint_step_deg per sample), deg; "
         "0: no sweep", config_key="planner.self_motion_sweep_deg", low=0.0, high=3600.0)
+    goal_restarts: int = setting(
+        "random restarts of the goal's IK before a Cartesian line is planned, after the warm start from the "
+        "measured joints and the seed library's nearest entries (the IK solver's own default, 100, is for cold "
+        "solves; a goal that none of these starts reaches is refused without the rest)",
+        config_key="planner.goal_restarts", low=0, high=1000)
     final_position_tolerance_mm: float = setting(
         "largest position error of the planned final configuration of a Cartesian move, mm",
         config_key="planner.final_position_tolerance_mm", low=1e-6, high=10.0)

@@ -300,6 +300,34 @@ class Newton:
             return Attempt(q, converged, it, pos, theta, abs(de), offset, merit)
         return Attempt(q, converged, it, pos, theta, math.nan, math.nan, merit)
 
+    def task_motion(self, q, dq, free):
+        """The minimum-norm joint motion that moves the pose and the elbow angle as ``dq`` does, at ``q``.
+
+        ``J^+ J dq`` for the pose + elbow Jacobian ``J`` of the joints ``free`` at ``q`` (lists, rad):
+        ``dq`` without its self-motion part. A prediction of the next solution along a path made with it
+        leaves the redundant joints where the last solution had them, as a solve from that solution does.
+
+        Returns
+        -------
+        numpy.ndarray, shape (n,)
+            rad; zero on the joints that are not free.
+        """
+        last_q, last_kinematics = self._last
+        if last_q == q and last_kinematics[4] is not None:
+            O, Z, _, p, (_, offset, gS, gE, gW) = last_kinematics
+        else:
+            O, Z, _, p = self.kernel.frames(q)
+            _, offset, gS, gE, gW = self.kernel.elbow_terms(O)
+        cols = self.kernel.jacobian_elbow(O, Z, p, gS, gE, gW, offset)
+        Jt = _array([cols[j] for j in free])  # k x 7
+        d = _array([dq[j] for j in free])
+        A = _dot(Jt.T, Jt)
+        A.flat[:: A.shape[0] + 1] += self.damping2
+        _, x, _ = _dposv(A, _dot(d, Jt))
+        out = np.zeros(self.n)
+        out[free] = _dot(Jt, x)
+        return out
+
     def step(self, Jt, e, z, lam2, merit):
         """Damped least-squares step ``z + J^T (J J^T + lambda^2 I)^-1 (e - J z)`` (list).
 
