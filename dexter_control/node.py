@@ -86,9 +86,10 @@ class ControllerNode(Node):
 
         Without one, the newest state received is tracked when a motion has started: the motion starts at
         the first state after its request, and when its trajectory comes after that state, the state is
-        answered now (in fast mode the driver waits for its command). A state the preempted motion has
-        answered already is tracked, so that the motion's time starts there whatever the order of arrival,
-        but gets no second command.
+        answered now (in fast mode the driver waits for its command). Each motion is tracked once a state.
+        A motion that preempts one which has answered that state answers it too: the driver may have taken
+        the new motion's ACCEPTED status (another topic) before the old command, which it then drops; else
+        it drops the new one as stale.
         """
         for dropped in pairing.dropped:
             self._drop(DROP_TOPICS[dropped.received], dropped.reason,
@@ -153,7 +154,7 @@ class ControllerNode(Node):
         motion_id = self.tracker.motion.motion_id
         command, status = self.tracker.update(stamp_ns * 1e-9, np.asarray(msg.position), np.asarray(msg.velocity))
         self.last_update_ns = stamp_ns
-        if command is not None and self.pairing.answer(stamp_ns):
+        if command is not None:
             self.command_pub.publish(command_message(command, motion_id, msg.header.stamp))
         if status is not None:
             self._publish_status(status, msg.header.stamp)

@@ -17,9 +17,6 @@ motions deep, and says what to start:
   trajectory; starting there or at the next one would depend on the order of
   arrival). In fast mode the driver waits at that state for its command, so
   a trajectory that arrives after it has the controller answer it then;
-- each state gets one command: a state the motion a trajectory preempts has
-  answered already gets none from the new one (the driver would drop it as
-  stale);
 - joint_states from a new driver (see :class:`~dexter_control.plausibility.StateHistory`)
   abandon everything kept: it belongs to a driver that is gone.
 
@@ -94,8 +91,6 @@ class MotionPairing:
         self._last_started = 0
         #: The running motion is tracked from the state stamped this (ns) on.
         self._start_ns = 0
-        #: Stamp of the newest state answered with a command, ns (-1: none).
-        self._answered_ns = -1
 
     def request(self, motion_id, stamp_ns, start_position):
         """A motion request (not a stop) stamped ``stamp_ns`` (ns) made at ``start_position`` (rad)."""
@@ -136,14 +131,6 @@ class MotionPairing:
         the first state after its request."""
         return stamp_ns >= self._start_ns
 
-    def answer(self, stamp_ns):
-        """Claim the command of the state stamped ``stamp_ns`` (ns); False when it has had one (the driver
-        applies one command per state, and this one would come second)."""
-        if stamp_ns <= self._answered_ns:
-            return False
-        self._answered_ns = stamp_ns
-        return True
-
     def _check(self, motion_id, stamp_ns, start_position, result):
         mismatch = self.history.mismatch(stamp_ns, start_position)
         if mismatch is None:  # made after the newest state received: checked when a state at its stamp comes
@@ -174,4 +161,3 @@ class MotionPairing:
         self._unchecked.clear()
         self._last_started = 0
         self._start_ns = 0
-        self._answered_ns = -1

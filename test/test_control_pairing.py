@@ -1,7 +1,7 @@
 """The controller's pairing of motion requests and planned trajectories (no ROS).
 
 A trajectory starts once its motion's request has been seen and found consistent with the arm,
-whichever came first; at the first state after its request; each state gets one command.
+whichever came first, at the first state after its request.
 """
 
 import numpy as np
@@ -111,10 +111,9 @@ def test_a_new_driver_abandons_everything_kept():
     pairing.request(2, 4 * MS, AT_REST)  # requested, its trajectory still to come
     pairing.trajectory(3, 4 * MS, "trajectory 3")  # early
     pairing.request(4, 8 * MS, AT_REST)  # unchecked
-    assert pairing.answer(8 * MS)
     result = pairing.state(0, AT_REST)  # time went back: a restarted driver in fast mode
     assert result.abandoned and result.started == [] and result.dropped == []
-    assert pairing.answer(0)  # the new driver's states are answered
+    assert pairing.tracks(0)  # the new driver's states are tracked from its first on
     assert pairing.trajectory(2, 4 * MS, "trajectory 2").started == []  # its request is forgotten
     assert pairing.request(3, 0, AT_REST).started == []  # so is the early trajectory
     assert pairing.state(8 * MS, AT_REST).started == []  # and the unchecked request
@@ -129,12 +128,3 @@ def test_a_new_publisher_of_joint_states_abandons_even_with_stamps_going_on():
     result = pairing.state(8 * MS, AT_REST, new_driver=True)
     assert result.abandoned
     assert pairing.trajectory(1, 4 * MS, "trajectory 1").started == []
-
-
-def test_each_state_is_answered_once():
-    pairing = pairing_with_states(0, 4)
-    assert pairing.answer(4 * MS)
-    # The motion that preempts the one which answered this state gets no second command for it.
-    assert not pairing.answer(4 * MS)
-    assert not pairing.answer(0)
-    assert pairing.answer(8 * MS)
