@@ -38,9 +38,12 @@ def add_parser(sub, ros):
         "up", parents=[ros], help="start driver, planner and controller; Ctrl-C stops them",
         description="Start the Dexter suite (driver, planner, controller) from their entry points, wait until "
         "the services and the move_arm action answer, print where they are, and supervise the nodes until "
-        "Ctrl-C. If a node dies, the others are stopped and the exit code is 1. Arguments after --ros-args are "
+        "Ctrl-C. If a node dies, the others are stopped and the exit code is 1; if the driver quits cleanly "
+        "(set_simulation_state STATE_QUITTING), the others are stopped and the exit code is 0. Arguments after "
+        "--ros-args are "
         "passed to every node (e.g. --ros-args -p config:=/path/robot.yaml).",
-        epilog="exit codes: 0 stopped cleanly by Ctrl-C; 1 a node died or the suite did not start")
+        epilog="exit codes: 0 stopped cleanly by Ctrl-C or by the driver quitting; 1 a node died or the suite did not "
+        "start")
     parser.add_argument("--fast", action="store_true",
                         help="driver in fast mode (steps as fast as it can, publishes /clock)")
     parser.add_argument("--timeout", type=positive_float, default=60.0, metavar="S",
@@ -218,6 +221,12 @@ def run(args, parser):
             time.sleep(POLL_S)
             dead = suite.dead()
         script, code = dead
+        if script == "dexter_driver" and code == 0:
+            # The driver was asked to quit (simulation state QUITTING): the whole suite ends, cleanly.
+            print("dexter up: the driver quit; stopping the other nodes", file=sys.stderr)
+            clean = suite.stop(args.stop_timeout)
+            print("dexter up: stopped" + ("" if clean else " (not every node exited cleanly)"), file=sys.stderr)
+            return EXIT_OK if clean else EXIT_FAILED
         print(f"dexter up: {script} (pid {suite.processes[script].pid}) {describe_exit(code)}; "
               "stopping the other nodes", file=sys.stderr)
         suite.stop(args.stop_timeout)
