@@ -13,7 +13,8 @@ from sim_control import needs_driver_services
 
 pytest_plugins = ["pytester"]
 
-EXAMPLE = Path(__file__).resolve().parents[1] / "examples" / "test_dexter_arm.py"
+ROOT = Path(__file__).resolve().parents[1]
+EXAMPLE = ROOT / "examples" / "test_dexter_arm.py"
 #: The example's tests (all pass) and the ones below (two fail).
 EXAMPLE_TESTS = 5
 
@@ -64,6 +65,13 @@ FAILING_AND_AFTER = '''
         np.testing.assert_allclose(dexter_arm.read_q(), HOME, atol=0.01)
         assert dexter_arm.simulation_state() == "playing"
 '''
+
+
+def test_the_readme_shows_the_example_file_as_it_is():
+    readme = (ROOT / "README.md").read_text()
+    section = readme[readme.index("## Your own integration tests"):]
+    block = section[section.index("```python\n") + len("```python\n"):]
+    assert block[:block.index("```")] == EXAMPLE.read_text()
 
 
 def test_loading_the_plugin_imports_nothing_but_itself():
