@@ -255,3 +255,16 @@ def test_spawned_alone_has_nothing_to_do(fresh):
     answer = reset(fresh, ResetSimulation.Request.SCOPE_SPAWNED)
     assert answer.result == Result.RESULT_OK and "nothing was spawned" in answer.error_message
     assert reading(fresh)[0] >= t0
+
+
+def test_a_reset_ends_a_followed_trajectory_goal_aborted(fresh):
+    from fjt_client import TrajectoryClient, moveit_style_trajectory
+
+    fjt = TrajectoryClient(fresh)
+    q0 = MODEL.from_user(reading(fresh)[1])
+    run = fjt.send(fjt.goal(moveit_style_trajectory(MODEL.joint_names, q0, MODEL.from_user(Q_AWAY), 3.0)))
+    wait_until(lambda: not np.allclose(reading(fresh)[1], HOME_DEG, atol=0.5), 60.0, what="the trajectory under way")
+    assert reset(fresh, ResetSimulation.Request.SCOPE_STATE).result == Result.RESULT_OK
+    run.wait()
+    assert run.status == GoalStatus.STATUS_ABORTED and "reset" in run.result.error_string
+    assert np.allclose(reading(fresh)[1], HOME_DEG, atol=0.01)
