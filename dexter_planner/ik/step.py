@@ -57,6 +57,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg.lapack import dposv as _dposv
+from scipy.linalg.lapack import dpotrs as _dpotrs
 
 from dexter_model.pose import wrap_angle
 
@@ -64,6 +65,9 @@ __all__ = ["Attempt", "Newton"]
 
 _array = np.array
 _dot = np.dot
+
+# Largest joint distance (rad) from the last step's configuration at which task_motion uses its Jacobian.
+_FACTOR_REACH = 0.02
 
 
 def _rotation_error(R, G):
@@ -161,6 +165,10 @@ class Newton:
         self.null_inner = [(1.0 - self.null_zone) * 0.5 * (hi - lo) for lo, hi in zip(self.lower, self.upper)]
         # the final configuration of the last attempt and its kinematics (frames, elbow terms or None)
         self._last = (None, None)
+        # the last step's configuration, free joints, Jacobian (k x m) and Cholesky factor of J J^T + lambda^2 I
+        self._factor = (None, None, None, None)
+        # the Cholesky factor of the last call of step, None where it took the singular branch
+        self._cholesky = None
 
     def iterate(self, q, goal, free, has_elbow, elbow, max_iterations, clamp=True):
         """One damped Newton attempt from ``q`` (a list, modified in place).
@@ -264,11 +272,13 @@ class Newton:
                             z = [0.0] * k
                         z[idx] = scale * (-inner[j] - off)
             dq = step(Jt, e, z, lam2, merit)
+            factor = (tuple(q), Jt, self._cholesky)
             if at_limit:
                 # Joints at a limit that the step pushes further out: lock them, solve again.
                 locked = [idx for idx, j in enumerate(free)
                           if (dq[idx] < 0.0 and q[j] <= lower[j]) or (dq[idx] > 0.0 and q[j] >= upper[j])]
                 if locked and len(locked) < k:
+                    factor = None
                     Jt[locked] = 0.0
                     if z is not None:
                         for idx in locked:
@@ -295,6 +305,8 @@ class Newton:
                 for j, d in zip(free, dq):
                     q[j] += d
         self._last = (list(q), (O, Z, R, p, elbow_out))
+        if it and factor is not None and factor[2] is not None:
+            self._factor = (factor[0], free, factor[1], factor[2])
         pos = math.sqrt(pos2)
         if has_elbow:
             return Attempt(q, converged, it, pos, theta, abs(de), offset, merit)
@@ -312,6 +324,13 @@ class Newton:
         numpy.ndarray, shape (n,)
             rad; zero on the joints that are not free.
         """
+        at, factor_free, Jt, c = self._factor
+        if factor_free == free and max(abs(a - b) for a, b in zip(at, q)) <= _FACTOR_REACH:
+            # the last step's Jacobian and factor, from a configuration this close: good enough for a
+            # prediction, and no Jacobian to build
+            out = np.zeros(self.n)
+            out[free] = _dot(Jt, _dpotrs(c, _dot(_array([dq[j] for j in free]), Jt))[0])
+            return out
         last_q, last_kinematics = self._last
         if last_q == q and last_kinematics[4] is not None:
             O, Z, _, p, (_, offset, gS, gE, gW) = last_kinematics
@@ -339,7 +358,8 @@ class Newton:
         A = _dot(Jt.T, Jt)
         A.flat[:: m + 1] += lam2
         # A is symmetric positive definite when lam2 > 0: a Cholesky solve.
-        _, x, info = _dposv(A, rhs)
+        c, x, info = _dposv(A, rhs)
+        self._cholesky = c
         dq = _dot(Jt, x).tolist()
         # Singularity test (seed 000): the damping only shrinks the step, so |dq| <= |r| / sigma_min
         # for the right-hand side r (the task error e less J z); a step with |dq| > |r| / epsilon
@@ -357,6 +377,7 @@ class Newton:
             extra = self.singular_damping2 * (1.0 - smin2 / eps2) if smin2 < eps2 else 0.0
             A.flat[:: m + 1] += lam2 + extra + 1e-12
             dq = _dot(Jt, np.linalg.solve(A, rhs)).tolist()
+            self._cholesky = None
         if z is not None:
             dq = [a + b for a, b in zip(dq, z)]
         return dq
