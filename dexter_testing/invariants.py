@@ -142,28 +142,3 @@ class JointStateMonitor:
     def close(self):
         self._client.close()
 
-
-def checked_phase(find_monitor):
-    """Body of a pytest hook wrapper around one test phase: a violation that the monitor received meanwhile
-    fails the phase, or is added as a note to the failure it already has.
-
-    ``find_monitor()`` returns the monitor, or None (no check), once the phase has run: the phase may be the
-    set-up that starts it.
-    """
-    import pytest
-
-    def new_report():
-        monitor = find_monitor()
-        return monitor.new_report() if monitor is not None else ""
-
-    try:
-        result = yield
-    except BaseException as error:
-        report = new_report()
-        if report:
-            error.add_note(report)
-        raise
-    report = new_report()
-    if report:
-        pytest.fail(report, pytrace=False)
-    return result

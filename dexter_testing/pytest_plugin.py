@@ -68,12 +68,28 @@ def client(ros):
     c.close()
 
 
-def _checked(item):
-    """Wrap one test phase of an integration test: a violation fails it, or is added to its failure."""
-    from .invariants import checked_phase
+def _violations(item):
+    """The report of the joint_states violations received since the last check, or ""."""
+    monitor = item.config.stash.get(_MONITOR, None)
+    if monitor is None or "ros" not in item.fixturenames:
+        return ""
+    violations, more = monitor.take_new()
+    return monitor.report(violations, more) if violations else ""
 
-    return (yield from checked_phase(lambda: item.config.stash.get(_MONITOR, None) if "ros" in item.fixturenames
-                                     else None))
+
+def _checked(item):
+    """Wrap one test phase: a violation fails it, or is added to the failure it already has."""
+    try:
+        result = yield
+    except BaseException as error:
+        report = _violations(item)
+        if report:
+            error.add_note(report)
+        raise
+    report = _violations(item)
+    if report:
+        pytest.fail(report, pytrace=False)
+    return result
 
 
 def log_folder(item):

@@ -36,7 +36,6 @@ def dexter_session(request, dexter_driver_params):
     session = ArmSession(dexter_driver_params)
     request.config.stash[_SESSION] = session
     yield session
-    del request.config.stash[_SESSION]
     output = session.suite.output()
     codes = session.close()
     assert set(codes.values()) == {0}, f"exit codes {codes}\n{output}"
@@ -49,45 +48,23 @@ def dexter_arm(dexter_session):
     return dexter_session.arm
 
 
-def _monitor(item):
-    session = item.config.stash.get(_SESSION, None)
-    return session.monitor if session is not None else None
-
-
 def _is_arm_test(item):
     return ARM_FIXTURE in getattr(item, "fixturenames", ())
 
 
-def _checked(item):
-    """Wrap one phase of a test: for a test of the arm, a joint_states violation fails it, or is added to its
-    failure; any other test runs as if the plugin were not there."""
-    if not _is_arm_test(item):
-        return (yield)
-    from .invariants import checked_phase
-
-    return (yield from checked_phase(lambda: _monitor(item)))
-
-
-@pytest.hookimpl(wrapper=True)
-def pytest_runtest_setup(item):
-    return (yield from _checked(item))
-
-
-@pytest.hookimpl(wrapper=True)
-def pytest_runtest_call(item):
-    return (yield from _checked(item))
-
-
-@pytest.hookimpl(wrapper=True)
-def pytest_runtest_teardown(item, nextitem):
-    return (yield from _checked(item))
-
-
 @pytest.hookimpl(wrapper=True)
 def pytest_runtest_makereport(item, call):
-    """A failed phase of a test of the arm reports the arm's state (section "dexter arm")."""
+    """Each phase of a test of the arm: a joint_states violation that arrived meanwhile fails it (or is added to
+    its failure), and a failed phase reports the arm's state (section "dexter arm")."""
     report = yield
     session = item.config.stash.get(_SESSION, None)
-    if report.failed and session is not None and _is_arm_test(item):
+    if session is None or not _is_arm_test(item):
+        return report
+    violations = session.monitor.new_report()
+    if violations and report.failed:
+        report.sections.append(("joint_states", violations))
+    elif violations:
+        report.outcome, report.longrepr = "failed", violations
+    if report.failed:
         report.sections.append(("dexter arm", session.arm.describe()))
     return report
