@@ -1,0 +1,129 @@
+"""Warm starts along a Cartesian path: predicted starts, reused kinematics, the goal check's restarts."""
+
+import math
+
+import numpy as np
+import pytest
+
+from dexter_model import RobotModel
+from dexter_planner.cartesian import CartesianLine
+from dexter_planner.ik import IKSolver
+from dexter_planner.path import SelfMotion, follow_path
+from dexter_planner.planning import PlannerSettings, plan_cartesian_move
+
+MODEL = RobotModel.from_yaml("dexter")
+SETTINGS = PlannerSettings.from_config(MODEL.config)
+Q_DEG = [0.0, 30.0, 60.0, 30.0, 60.0, 20.0, 45.0, 10.0]
+OFFSET_M = np.array([0.06, -0.04, 0.05])
+
+
+@pytest.fixture(scope="module")
+def ik():
+    return IKSolver(MODEL)
+
+
+def line_from(q):
+    """A 88 mm, 20 deg line from the pose of ``q`` and its path solve (move_arm_c, or c7 with ``j0``)."""
+    T0 = MODEL.fk(q)
+    T1 = T0.copy()
+    T1[:3, 3] += OFFSET_M
+    c, s = math.cos(math.radians(20.0)), math.sin(math.radians(20.0))
+    T1[:3, :3] = np.array([[c, -s, 0.0], [s, c, 0.0], [0.0, 0.0, 1.0]]) @ T0[:3, :3]
+    return CartesianLine(T0[:3, 3], T0[:3, :3], T1[:3, 3], T1[:3, :3], 0.2, 1.0)
+
+
+def recorded_path(ik, q, free, j0=None):
+    """follow_path over 41 samples of the line, with the warm start of every solve recorded."""
+    line, elbow = line_from(q), MODEL.elbow_angle(q)
+    warm_starts = []
+
+    def solve(s, q_warm):
+        warm_starts.append((s, np.array(q_warm)))
+        return ik.solve(line.pose_rows(s), elbow=elbow, q0=q_warm, j0=j0, restarts=0)
+
+    path = follow_path(MODEL, ik, solve, np.linspace(0.0, 1.0, 41), q, math.radians(3.0), 12, free)
+    assert path.success, path.reason
+    assert path.inserted == 0
+    return path, warm_starts
+
+
+def test_pose_rows_is_pose_at_as_lists():
+    line = line_from(np.radians(Q_DEG))
+    for s in (0.0, 0.25, 0.7, 1.0):
+        assert np.abs(np.array(line.pose_rows(s)) - line.pose_at(s)).max() <= 1e-15
+
+
+def test_without_a_redundant_joint_each_solve_starts_on_the_line_through_the_last_two_samples(ik):
+    q = np.radians(Q_DEG)
+    path, warm = recorded_path(ik, q, list(range(1, MODEL.n)), j0=float(q[0]))
+    assert np.array_equal(warm[0][1], q)  # nothing to extrapolate from yet
+    for k in range(2, path.s.size):
+        s, start = warm[k - 1]
+        expected = path.positions[k - 1] + (path.positions[k - 1] - path.positions[k - 2]) * (
+            (s - path.s[k - 1]) / (path.s[k - 1] - path.s[k - 2]))
+        assert np.allclose(start, expected, rtol=0.0, atol=1e-15)
+
+
+def test_with_a_redundant_joint_the_prediction_leaves_out_the_self_motion(ik):
+    q = np.radians(Q_DEG)
+    free = list(range(MODEL.n))
+    path, warm = recorded_path(ik, q, free)
+    sweep = SelfMotion(ik.kernel, free, 1.0, 1.0)
+    for k in range(2, path.s.size):
+        move = warm[k - 1][1] - path.positions[k - 1]
+        null = sweep.direction(path.positions[k - 1])
+        # the line through the last two samples has a self-motion part of 2e-3 of its length on this
+        # line; the prediction keeps what the Jacobian of the last step (a hundredth of a degree away)
+        # leaves of it
+        assert abs(float(move @ null)) <= 1e-4 * np.linalg.norm(move)
+        assert np.linalg.norm(move) > 0.0
+
+
+def test_task_motion_moves_the_task_as_the_given_motion_does(ik):
+    q = np.radians(Q_DEG).tolist()
+    free = list(range(MODEL.n))
+    dq = np.radians([0.5, -0.3, 0.2, 0.4, 0.1, -0.2, 0.3, 0.6])
+    fresh = IKSolver(MODEL, library_size=0).newton  # no step taken yet: a Jacobian built at q
+    moved = fresh.task_motion(q, dq, free)
+    null = SelfMotion(ik.kernel, free, 1.0, 1.0).direction(q)
+    assert abs(float(moved @ null)) <= 1e-9
+    # the minimum-norm motion with the same task motion: dq less its self-motion part
+    assert np.abs(moved - (dq - (dq @ null) * null)).max() <= 1e-6
+
+
+def test_an_attempt_from_where_the_last_one_ended_gives_the_same_result_as_a_fresh_one(ik):
+    q = np.radians(Q_DEG)
+    line = line_from(q)
+    elbow = MODEL.elbow_angle(q)
+    along = IKSolver(MODEL, library_size=0)
+    first = along.solve(line.pose_at(0.5), elbow=elbow, q0=q, restarts=0)
+    assert first.success
+    reused = along.solve(line.pose_at(0.55), elbow=elbow, q0=first.q, restarts=0)
+    cold = IKSolver(MODEL, library_size=0).solve(line.pose_at(0.55), elbow=elbow, q0=first.q, restarts=0)
+    assert reused.success and cold.success
+    assert np.array_equal(reused.q, cold.q)
+    assert reused.iterations == cold.iterations
+    assert reused.position_residual_mm == cold.position_residual_mm
+
+
+def test_the_goal_check_makes_goal_restarts_random_restarts(ik):
+    calls = []
+
+    class Recording:
+        """The solver, with the restarts of every solve recorded."""
+
+        def __getattr__(self, name):
+            return getattr(ik, name)
+
+        def solve(self, *args, **kwargs):
+            calls.append(kwargs.get("restarts"))
+            return ik.solve(*args, **kwargs)
+
+    q = np.radians(Q_DEG)
+    goal = MODEL.fk(q)
+    goal[:3, 3] += OFFSET_M
+    plan = plan_cartesian_move(MODEL, Recording(), q, goal, MODEL.elbow_angle(q), 1.0, settings=SETTINGS)
+    assert plan.success, plan.reason
+    assert SETTINGS.goal_restarts == 10
+    assert calls[0] == SETTINGS.goal_restarts
+    assert set(calls[1:]) == {0}  # the samples along the path: warm solves only
