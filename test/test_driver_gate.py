@@ -170,3 +170,48 @@ def test_the_gate_and_the_core_must_share_the_motion_lifecycle():
             CommandGate(core, MotionBook(), 0, DropCounter())
     finally:
         core.close()
+
+
+class ClosingBook(MotionBook):
+    """A book whose motion the executor thread closes (its final SUCCEEDED status) just after the gate's
+    first look at it: the race between the servo loop taking a final hold and the status being handled."""
+
+    def __init__(self, lifecycle, status):
+        super().__init__(lifecycle)
+        self.status = status
+
+    def _close_now(self):
+        if self.status is not None:
+            status, self.status = self.status, None
+            self.update(status)
+
+    def active_id(self):
+        motion_id = super().active_id()
+        self._close_now()
+        return motion_id
+
+    def follows(self, motion_id):
+        followed = super().follows(motion_id)
+        self._close_now()
+        return followed
+
+
+def test_a_final_hold_racing_its_motions_end_is_applied():
+    core = DriverCore(MODEL)
+    try:
+        book = ClosingBook(core.lifecycle, None)
+        record = book.open(MotionRequest.TYPE_JOINT, True, 1e9)
+        record.request = MotionRequest(motion_id=record.motion_id)
+        book.update(MotionStatus(motion_id=record.motion_id, state=MotionStatus.ACCEPTED))
+        book.status = MotionStatus(motion_id=record.motion_id, state=MotionStatus.SUCCEEDED)
+        drops = DropCounter()
+        g = CommandGate(core, book, 0, drops, allow_direct_commands=False, max_jump=np.radians(5.0))
+        g.latest_state_ns = 8_000_000
+        q = core.measurement().position
+        hold = command(record.motion_id, 4_000_000, q, mode=JointCommand.MODE_HOLD)
+        hold.sample_times, hold.velocity, hold.effort = [], [], []
+        hold.position = q.tolist()
+        assert g.apply(hold), drops.last
+        assert book.active_id() == 0 and drops.count() == 0
+    finally:
+        core.close()

@@ -77,16 +77,25 @@ class CommandGate:
         self.drops.drop(JOINT_COMMAND, reason, detail)
         self.warn(f"joint_command dropped: {reason.value}" + (f" ({detail})" if detail else ""))
 
+    def _final_hold(self, motion_id):
+        """True when a hold of ``motion_id``, a motion the book does not follow, is its final hold.
+
+        The controller's last command of a motion (a hold at its end) may come after the motion's final
+        status has been handled, even after the next motion's request (the client answered at that status
+        asks at once): it is still that motion's, and holds until the next one is accepted.
+        """
+        return ((self.book.active_id() == 0 or self.book.has_pending())
+                and self.lifecycle.final_hold_due(motion_id))
+
     def apply(self, msg):
         """Apply one ``joint_command`` message, or drop it; returns True when applied."""
-        active = self.book.active_id()
         hold = msg.mode == JointCommand.MODE_HOLD
-        # The controller's last command of a motion (a hold at its end) may come after the motion's
-        # final status has been handled, even after the next motion's request (the client answered at
-        # that status asks at once): it is still that motion's, and holds until the next one is accepted.
-        final_hold = hold and (active == 0 or self.book.has_pending()) and self.lifecycle.final_hold_due(msg.motion_id)
-        if not self.book.follows(msg.motion_id) and not final_hold:
-            self._drop(self.book.not_followed_reason(msg.motion_id), f"motion {msg.motion_id}, running {active}")
+        # Whether the book follows the motion is asked first, and whether it ended only after: the executor
+        # thread may close the motion between the two looks, and the book only moves on (running, closed,
+        # the next one pending), so a hold that is no longer followed is then seen as the final hold it is.
+        if not self.book.follows(msg.motion_id) and not (hold and self._final_hold(msg.motion_id)):
+            self._drop(self.book.not_followed_reason(msg.motion_id),
+                       f"motion {msg.motion_id}, running {self.book.active_id()}")
             return False
         if msg.motion_id == 0 and not self.allow_direct_commands:
             self._drop(DropReason.DIRECT_COMMANDS_OFF, "set allow_direct_commands:=true for servo tuning")
