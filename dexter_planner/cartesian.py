@@ -15,6 +15,7 @@ out ``s`` and its time derivatives, so that callers can move any other channel
 
 from __future__ import annotations
 
+import copy
 import math
 from dataclasses import dataclass
 
@@ -216,6 +217,18 @@ class CartesianLine:
             terms.append(math.sqrt(QUINTIC_PEAK_ACCELERATION * self.angle / amax_ang))
         self.min_duration = max(terms)
         self.duration = checked_duration(duration, self.min_duration, "the speed/acceleration limits")
+
+    def with_duration(self, duration):
+        """The same line with another duration (s, at least :attr:`min_duration`; ``ValueError`` if shorter).
+
+        Returns
+        -------
+        CartesianLine
+            A copy; the geometry is not computed again.
+        """
+        line = copy.copy(self)
+        line.duration = checked_duration(duration, self.min_duration, "the speed/acceleration limits")
+        return line
 
     def _law(self, ts):
         """Path parameter and its time rates at times ``ts`` (shape (m,))."""

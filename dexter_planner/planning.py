@@ -264,8 +264,7 @@ def plan_cartesian_move(model, ik, q_start, T_goal, elbow_goal, velocity_ratio, 
     if duration == 0.0:
         Q = q_start[None, :].copy()
         return Plan(True, "", np.zeros(1), Q, np.zeros_like(Q), np.zeros_like(Q), summary="already at the goal")
-    line = CartesianLine(T_start[:3, 3], T_start[:3, :3], T_goal[:3, 3], T_goal[:3, :3], vlin, vang,
-                         duration=duration)
+    line = line.with_duration(duration)
     times = _sample_times(duration, settings.sample_period_s)
     s_grid = line.sample_many(times).s
     s_grid[-1] = 1.0

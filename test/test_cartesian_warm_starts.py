@@ -127,3 +127,17 @@ def test_the_goal_check_makes_goal_restarts_random_restarts(ik):
     assert SETTINGS.goal_restarts == 10
     assert calls[0] == SETTINGS.goal_restarts
     assert set(calls[1:]) == {0}  # the samples along the path: warm solves only
+
+
+def test_with_duration_is_the_line_built_with_that_duration():
+    T0 = MODEL.fk(np.radians(Q_DEG))
+    T1 = MODEL.fk(np.radians(Q_DEG) + 0.1)
+    line = CartesianLine(T0[:3, 3], T0[:3, :3], T1[:3, 3], T1[:3, :3], 0.2, 1.0)
+    longer = line.with_duration(2.0 * line.duration)
+    built = CartesianLine(T0[:3, 3], T0[:3, :3], T1[:3, 3], T1[:3, :3], 0.2, 1.0, duration=2.0 * line.duration)
+    assert longer.duration == built.duration and line.duration < longer.duration
+    ts = np.linspace(0.0, longer.duration, 7)
+    assert np.array_equal(longer.sample_many(ts).p, built.sample_many(ts).p)
+    assert np.array_equal(longer.sample_many(ts).R, built.sample_many(ts).R)
+    with pytest.raises(ValueError):
+        line.with_duration(0.5 * line.duration)

@@ -318,6 +318,8 @@ class Newton:
         ``J^+ J dq`` for the pose + elbow Jacobian ``J`` of the joints ``free`` at ``q`` (lists, rad):
         ``dq`` without its self-motion part. A prediction of the next solution along a path made with it
         leaves the redundant joints where the last solution had them, as a solve from that solution does.
+        The Jacobian is that of the last Newton step when it was taken within ``_FACTOR_REACH`` of ``q``
+        on the same joints (its Cholesky factor reused), else built at ``q``.
 
         Returns
         -------
