@@ -8,8 +8,7 @@ import numpy as np
 import pytest
 from sensor_msgs.msg import JointState
 from simulation_interfaces.msg import Result, SimulationState, SimulatorFeatures
-from simulation_interfaces.srv import (GetSimulationState, GetSimulatorFeatures, ResetSimulation, SetSimulationState,
-                                       StepSimulation)
+from simulation_interfaces.srv import GetSimulationState, GetSimulatorFeatures, ResetSimulation, StepSimulation
 
 from cli_harness import UpProcess, alive
 from dexter_model import RobotModel
@@ -17,20 +16,11 @@ from dexter_testing.client import RosClient, stamp_ns
 from dexter_testing.processes import NodeProcess
 from dexter_testing.suite import Suite, read_q
 from test_suite_replay import four_moves
+from test_suite_sim_control import reset, set_state
 
 MODEL = RobotModel.from_yaml("dexter")
 NS = "/dexter"
 UNSUPPORTED = Result.RESULT_FEATURE_UNSUPPORTED
-
-
-def set_state(client, state):
-    return client.call(SetSimulationState, f"{NS}/set_simulation_state",
-                       SetSimulationState.Request(state=SimulationState(state=state)), timeout=60.0).result
-
-
-def reset(client, scope):
-    return client.call(ResetSimulation, f"{NS}/reset_simulation", ResetSimulation.Request(scope=scope),
-                       timeout=60.0).result
 
 
 def by_stamp(states):

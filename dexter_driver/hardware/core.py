@@ -159,11 +159,8 @@ class DriverCore:
                                         np.asarray(holding, dtype=float).tolist(), self.sim.link_state())
 
     def restart_time(self):
-        """Simulated time starts again from 0 (loop thread only); the arm holds where it is measured.
-
-        A command or stop ramp is timed on the old time line: it is dropped, and the arm holds its measured
-        position with the integrators at the holding torque there (as at the end of a controlled stop).
-        """
+        """Simulated time starts again from 0 (loop thread only); the arm holds where it is measured: a command
+        or stop ramp, timed on the old time line, is dropped (held as at the end of a controlled stop)."""
         self._slot.take()
         m = self._measurement
         if self._horizon is not None:
