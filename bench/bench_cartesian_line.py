@@ -23,8 +23,9 @@ For every accepted plan:
 
 Targets: line deviation <= 0.05 mm and orientation error <= 0.01 deg (along
 the path, dense; and at the final sample).
-Timing: planning time per move and per IK sample (wall clock, medians; the
-machine runs other work too).
+Timing: planning time per move and per IK sample (wall clock, medians), and
+the process's CPU time per move beside it (less sensitive to other work on
+the machine, whose load averages are printed with the figures).
 
 Joint-spread experiment (false refusals): a random start as above (85 % of
 each range, |v_e| >= 20 mm, not within 25 mm of the reach) and, as the goal,
@@ -44,6 +45,7 @@ Run: ``.venv/bin/python bench/bench_cartesian_line.py [--quick] [--count N] [--s
 
 import argparse
 import math
+import os
 import re
 import statistics
 import sys
@@ -169,7 +171,7 @@ def spread_experiment(model, ik, settings, count, seed):
     """Plan the joint-spread lines and print counts, refusals and timing; True when the targets hold."""
     ok_all = True
     print(f"== joint-spread lines: random start, goal = pose of start + U(+-spread) per joint, {count} cases per "
-          f"spread, seed {seed}, move_arm_c at velocity 1.0 ==")
+          f"spread, seed {seed}, move_arm_c at velocity 1.0 ({load_text()}) ==")
     for spread, target in SPREAD_TARGETS.items():
         planned, refused, refined, times = 0, [], [], []
         for i, (q, goal) in enumerate(spread_cases(model, ik, spread, count, seed)):
@@ -201,6 +203,12 @@ def spread_experiment(model, ik, settings, count, seed):
                   f"acceleration {a:.3f} of the limits")
     print()
     return ok_all
+
+
+def load_text():
+    """The machine's load averages over 1, 5 and 15 min and its CPU count, for the figures' context."""
+    one, five, fifteen = os.getloadavg()
+    return f"machine load {one:.2f} / {five:.2f} / {fifteen:.2f} (1 / 5 / 15 min) on {os.cpu_count()} CPUs"
 
 
 def fmt(v, d):
@@ -238,17 +246,18 @@ def main(argv=None):
     lines, skipped = make_lines(model, ik, count, args.seed)
 
     results, refusals = [], []
+    load_before = load_text()
     for kind, origin, q, T, elbow, j0, length, angle in lines:
-        t = time.perf_counter()
+        t, cpu = time.perf_counter(), time.process_time()
         plan = plan_cartesian_move(model, ik, q, T, elbow, args.velocity, j0_goal=j0, settings=settings)
-        elapsed = time.perf_counter() - t
+        elapsed, cpu = time.perf_counter() - t, time.process_time() - cpu
         if not plan.success:
             refusals.append(dict(kind=kind, origin=origin, length=length, angle=angle, reason=plan.reason,
-                                 ik_failure=plan.ik_failure, time=elapsed))
+                                 ik_failure=plan.ik_failure, time=elapsed, cpu=cpu))
             continue
         samples, between, final_mm, final_deg = evaluate(model, settings, plan, q, T, args.velocity, args.dense)
         results.append(dict(kind=kind, origin=origin, length=length, angle=angle, samples=plan.times.size,
-                            duration=plan.duration, scale=plan.time_scale, time=elapsed,
+                            duration=plan.duration, scale=plan.time_scale, time=elapsed, cpu=cpu,
                             per_sample=elapsed / plan.times.size, dev_s=samples[0], ori_s=samples[1],
                             dev_d=between[0], ori_d=between[1], path_s=samples[2], path_d=between[2],
                             final_mm=final_mm, final_deg=final_deg))
@@ -316,7 +325,8 @@ def main(argv=None):
     times = [r["time"] for r in results]
     per = [r["per_sample"] for r in results]
     rtimes = [r["time"] for r in refusals]
-    print("== planning time (wall clock) ==")
+    cpus, rcpus = [r["cpu"] for r in results], [r["cpu"] for r in refusals]
+    print(f"== planning time (wall clock; {load_before} before the planning, {load_text()} after) ==")
     print(table(["figure", "median", "p90", "max", "count"], [
         ["plan per accepted move, ms", fmt(1000 * statistics.median(times), 1), fmt(1000 * pct(times, 90), 1),
          fmt(1000 * max(times), 1), len(times)],
@@ -325,6 +335,11 @@ def main(argv=None):
         ["plan per refused move, ms", fmt(1000 * statistics.median(rtimes), 1) if rtimes else "-",
          fmt(1000 * pct(rtimes, 90), 1) if rtimes else "-", fmt(1000 * max(rtimes), 1) if rtimes else "-",
          len(rtimes)],
+        ["CPU per accepted move, ms", fmt(1000 * statistics.median(cpus), 1), fmt(1000 * pct(cpus, 90), 1),
+         fmt(1000 * max(cpus), 1), len(cpus)],
+        ["CPU per refused move, ms", fmt(1000 * statistics.median(rcpus), 1) if rcpus else "-",
+         fmt(1000 * pct(rcpus, 90), 1) if rcpus else "-", fmt(1000 * max(rcpus), 1) if rcpus else "-",
+         len(rcpus)],
     ]))
     print(f"\nbenchmark wall time {time.perf_counter() - wall0:.1f} s")
     return 0
