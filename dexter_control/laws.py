@@ -18,7 +18,8 @@ import math
 
 import numpy as np
 
-from dexter_model.pose import rotation_error, wrap_angle
+from dexter_model.kernel import FusedKernel
+from dexter_model.pose import matrix_to_quaternion, wrap_angle
 
 MODES = ("pd_gravity", "computed_torque", "pid_only")
 
@@ -34,15 +35,67 @@ def feedforward(mode, dynamics, q, qd, qdd):
     raise ValueError(f"unknown control mode '{mode}' (one of {', '.join(MODES)})")
 
 
-def task_error(model, q_desired, q_measured):
-    """Pose and elbow error (7,) of the measured configuration: m, rad (rotation vector), rad."""
-    T_d, T = model.fk(q_desired), model.fk(q_measured)
-    e = np.empty(7)
-    e[:3] = T_d[:3, 3] - T[:3, 3]
-    e[3:6] = rotation_error(T_d[:3, :3], T[:3, :3])
-    delta = model.elbow_angle(q_desired) - model.elbow_angle(q_measured)
-    e[6] = wrap_angle(delta)
-    return e
+def rotation_vector(M):
+    """Rotation vector (rad) of the rotation matrix ``M`` (rows, plain floats), as scipy's ``as_rotvec``.
+
+    On floats, as :func:`dexter_model.pose.matrix_to_quaternion`: scipy's ``Rotation`` costs some 50 us per
+    matrix, the controller needs one per state of a Cartesian move.
+    """
+    x, y, z, w = matrix_to_quaternion(M)
+    norm = math.sqrt(x * x + y * y + z * z)
+    angle = 2.0 * math.atan2(norm, w)
+    if angle <= 1e-3:  # scipy's series of angle / sin(angle / 2) below this
+        angle2 = angle * angle
+        scale = 2.0 + angle2 / 12.0 + 7.0 * angle2 * angle2 / 2880.0
+    else:
+        scale = angle / math.sin(angle / 2.0)
+    return scale * x, scale * y, scale * z
+
+
+class TaskKinematics:
+    """The pose and elbow task of the arm (7 rows: m, rad as a rotation vector, rad) on the fused kernel.
+
+    The same quantities as :meth:`RobotModel.fk`, :func:`~dexter_model.pose.rotation_error`,
+    :meth:`RobotModel.jacobian` and :meth:`RobotModel.elbow` (tested against them), on plain floats:
+    a few tens of us per state where the numpy model costs milliseconds.
+
+    Parameters
+    ----------
+    model : dexter_model.RobotModel
+        Robot with elbow frames.
+    """
+
+    def __init__(self, model):
+        self.n = model.n
+        self.kernel = FusedKernel(model)
+
+    def _pose(self, q):
+        O, Z, R, p = self.kernel.frames(np.asarray(q, dtype=float).tolist())
+        angle, offset, gS, gE, gW = self.kernel.elbow_terms(O)
+        return O, Z, R, p, angle, (gS, gE, gW)
+
+    def _error(self, desired, measured):
+        _, _, Rd, pd, angle_d, _ = desired
+        _, _, Rm, pm, angle_m, _ = measured
+        # R_goal R^T with R given as its columns: element (i, j) = sum_k Rd[3k + i] Rm[3k + j].
+        M = [[Rd[i] * Rm[j] + Rd[3 + i] * Rm[3 + j] + Rd[6 + i] * Rm[6 + j] for j in range(3)] for i in range(3)]
+        e = np.empty(7)
+        e[:3] = pd[0] - pm[0], pd[1] - pm[1], pd[2] - pm[2]
+        e[3:6] = rotation_vector(M)
+        e[6] = wrap_angle(angle_d - angle_m)
+        return e
+
+    def error(self, q_desired, q_measured):
+        """Pose and elbow error (7,) of the measured configuration: m, rad (rotation vector), rad."""
+        return self._error(self._pose(q_desired), self._pose(q_measured))
+
+    def error_and_jacobian(self, q_desired, q_measured):
+        """:meth:`error` and the task Jacobian (7 x n) at ``q_measured``: the end effector's geometric
+        Jacobian and the elbow angle's gradient."""
+        measured = self._pose(q_measured)
+        O, Z, _, p, _, gradients = measured
+        J = np.array(self.kernel.jacobian_elbow(O, Z, p, *gradients, 1.0)).T
+        return self._error(self._pose(q_desired), measured), J
 
 
 class OperationalSpaceCorrection:
@@ -57,8 +110,8 @@ class OperationalSpaceCorrection:
 
     Parameters
     ----------
-    model : dexter_model.RobotModel
-        Robot.
+    task : TaskKinematics
+        The arm's task kinematics (shared with the tracker's goal check).
     gain : float
         ``K``, 1/s.
     position_gain : float
@@ -69,22 +122,18 @@ class OperationalSpaceCorrection:
         Bound on each joint's position correction, rad (the correction is a trim, not a planner).
     """
 
-    def __init__(self, model, gain, position_gain, damping=1e-3, max_offset=math.radians(0.5)):
-        self.model = model
+    def __init__(self, task, gain, position_gain, damping=1e-3, max_offset=math.radians(0.5)):
+        self.task = task
         self.gain = float(gain)
         self.position_gain = float(position_gain)
-        self.damping2 = float(damping) ** 2
+        self.damping = float(damping) ** 2 * np.eye(7)
         self.max_offset = float(max_offset)
 
     def correct(self, q_desired, q_measured, free):
         """Position and velocity corrections (rad, rad/s; shape (n,)) on the ``free`` joints."""
-        error = task_error(self.model, q_desired, q_measured)
-        frames = self.model.frames(q_measured)
-        J = np.empty((7, self.model.n))
-        J[:6] = self.model.jacobian(q_measured, frames)
-        J[6] = self.model.elbow(q_measured, frames)[1]
+        error, J = self.task.error_and_jacobian(q_desired, q_measured)
         J = J[:, free]
-        dq = np.zeros(self.model.n)
-        dq[free] = J.T @ np.linalg.solve(J @ J.T + self.damping2 * np.eye(7), error)
+        dq = np.zeros(self.task.n)
+        dq[free] = J.T @ np.linalg.solve(J @ J.T + self.damping, error)
         dq = np.clip(dq, -self.max_offset, self.max_offset)
         return self.position_gain * dq, self.gain * dq

@@ -22,7 +22,7 @@ from dexter_model.trajectory import SampledTrajectory
 from dexter_model.transmission_statics import StaticCompensation
 from dexter_model.trajectory_goal import ResolvedTolerances
 
-from .laws import OperationalSpaceCorrection, feedforward, task_error
+from .laws import OperationalSpaceCorrection, TaskKinematics, feedforward
 from .settings import ControllerSettings
 
 @dataclass(frozen=True)
@@ -168,7 +168,8 @@ class Tracker:
         self.period = float(period)
         self.offsets = self.period * np.arange(int(horizon))
         self.tolerances = tolerances
-        self.correction = (OperationalSpaceCorrection(model, cartesian_gain, cartesian_position_gain)
+        self.task = TaskKinematics(model)
+        self.correction = (OperationalSpaceCorrection(self.task, cartesian_gain, cartesian_position_gain)
                            if cartesian_gain > 0 or cartesian_position_gain > 0 else None)
         self.status_period = float(status_period)
         self.compensation = compensation
@@ -378,7 +379,7 @@ class Tracker:
         limits = m.limits
         moving = (limits.goal_velocity > 0.0) & (np.abs(qd) > limits.goal_velocity)
         if m.cartesian:
-            e = task_error(self.model, q_goal, q)
+            e = self.task.error(q_goal, q)
             position, orientation, elbow = np.linalg.norm(e[:3]), np.linalg.norm(e[3:6]), abs(e[6])
             detail = (f"pose error {1000 * position:.4f} mm, {math.degrees(orientation):.4f} deg, "
                       f"elbow {math.degrees(elbow):.4f} deg")

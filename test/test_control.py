@@ -9,10 +9,13 @@ import numpy as np
 import pytest
 
 from dexter_control.dynamics import DynamicsModel
-from dexter_control.laws import MODES, OperationalSpaceCorrection, feedforward, task_error
+from scipy.spatial.transform import Rotation
+
+from dexter_control.laws import MODES, OperationalSpaceCorrection, TaskKinematics, feedforward, rotation_vector
 from dexter_control.tracking import Tolerances, Tracker
 from dexter_model.motion_state import ErrorCode, MotionState
 from dexter_model import RobotModel
+from dexter_model.pose import rotation_error, wrap_angle
 from dexter_planner.ik import IKSolver
 from dexter_planner.planning import plan_joint_move
 from dexter_testing.closed_loop import make_setup, plan_cartesian, plan_joint, run_move
@@ -47,7 +50,8 @@ def test_computed_torque_at_rest_is_gravity(dynamics):
 
 
 def test_correction_vanishes_on_the_path_and_opposes_an_error():
-    correction = OperationalSpaceCorrection(MODEL, gain=20.0, position_gain=2.0)
+    task = TaskKinematics(MODEL)
+    correction = OperationalSpaceCorrection(task, gain=20.0, position_gain=2.0)
     free = np.arange(8)
     offset, rate = correction.correct(MODEL.home, MODEL.home, free)
     np.testing.assert_array_equal(offset, 0.0)
@@ -55,10 +59,31 @@ def test_correction_vanishes_on_the_path_and_opposes_an_error():
     lagging[2] -= 1e-3
     offset, rate = correction.correct(MODEL.home, lagging, free)
     # The correction moves the measured pose toward the desired one.
-    e_before = np.linalg.norm(task_error(MODEL, MODEL.home, lagging)[:3])
-    e_after = np.linalg.norm(task_error(MODEL, MODEL.home, lagging + offset / 2.0)[:3])
+    e_before = np.linalg.norm(task.error(MODEL.home, lagging)[:3])
+    e_after = np.linalg.norm(task.error(MODEL.home, lagging + offset / 2.0)[:3])
     assert e_after < e_before
     assert rate @ offset > 0
+
+
+@pytest.mark.parametrize("angle_deg", [0.01, 5.0, 90.0, 179.0])
+def test_task_kinematics_match_the_robot_model(angle_deg):
+    """The fused-kernel task error and Jacobian are the model's fk, rotation_error, jacobian and elbow."""
+    rng = np.random.default_rng(int(angle_deg * 100))
+    q_measured = MODEL.home + rng.uniform(-0.5, 0.5, MODEL.n)
+    T = MODEL.fk(q_measured)
+    axis = rng.normal(size=3)
+    R_goal = Rotation.from_rotvec(math.radians(angle_deg) * axis / np.linalg.norm(axis)).as_matrix() @ T[:3, :3]
+    q_desired = q_measured + rng.uniform(-0.3, 0.3, MODEL.n)
+    T_d = MODEL.fk(q_desired)
+    expected = np.concatenate([T_d[:3, 3] - T[:3, 3], rotation_error(T_d[:3, :3], T[:3, :3]),
+                               [wrap_angle(MODEL.elbow_angle(q_desired) - MODEL.elbow_angle(q_measured))]])
+    error, J = TaskKinematics(MODEL).error_and_jacobian(q_desired, q_measured)
+    np.testing.assert_allclose(error, expected, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(TaskKinematics(MODEL).error(q_desired, q_measured), expected, rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(J, np.vstack([MODEL.jacobian(q_measured), MODEL.elbow(q_measured)[1]]),
+                               rtol=0.0, atol=1e-12)
+    np.testing.assert_allclose(rotation_vector(R_goal @ T[:3, :3].T),
+                               rotation_error(R_goal, T[:3, :3]), rtol=0.0, atol=1e-12)
 
 
 @pytest.mark.parametrize("closed_loop", [{"mode": mode} for mode in MODES], indirect=True, ids=MODES)
