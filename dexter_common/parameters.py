@@ -15,7 +15,8 @@ CONFIG_DESCRIPTION = "robot configuration: a name in the installed config direct
 
 
 def _descriptor(kind, spec):
-    descriptor = ParameterDescriptor(description=spec.description, read_only=spec.read_only)
+    descriptor = ParameterDescriptor(description=spec.description, read_only=spec.read_only,
+                                     dynamic_typing=spec.dynamic_typing)
     if spec.low is not None and kind is float:
         descriptor.floating_point_range = [FloatingPointRange(from_value=float(spec.low), to_value=float(spec.high))]
     elif spec.low is not None and kind is int:

@@ -81,10 +81,10 @@ class DriverSettings(SettingsBase):
     world_frame: str = setting("parent frame of base_link on /tf_static (never prefixed)", default="world")
     mount_x_m: float = setting("x of base_link in the world frame, m", default=0.0, low=-100.0, high=100.0)
     mount_y_m: float = setting("y of base_link in the world frame, m", default=0.0, low=-100.0, high=100.0)
-    initial_q: str = setting(
-        "where a reset of the simulation (reset_simulation, SCOPE_STATE) puts the arm, at rest: home, or one "
-        "angle per joint in degrees of the move services' convention, comma-separated (J1 first)",
-        default="home")
+    initial_q: object = setting(
+        "where the arm starts, and where a reset of the simulation (reset_simulation, SCOPE_STATE) puts it, at "
+        "rest: home, or one angle per joint in degrees of the move services' convention (J1 first), as a list "
+        "of numbers or a comma-separated string", default="home", dynamic_typing=True)
     max_sim_steps: int = setting(
         "fast mode: largest number of control periods one step_simulation request or simulate_steps goal may "
         "ask for (a larger request is refused)", default=100000, low=1, high=100000000)

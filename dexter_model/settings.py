@@ -38,6 +38,8 @@ class Spec:
         Allowed values of a string (empty: any).
     read_only : bool
         Fixed once the node runs (every setting today: the nodes read them at start-up).
+    dynamic_typing : bool
+        Any parameter type is accepted (e.g. a string or a list of numbers); its user checks the value.
     """
 
     description: str
@@ -47,13 +49,15 @@ class Spec:
     high: float = None
     choices: tuple = ()
     read_only: bool = True
+    dynamic_typing: bool = False
 
 
-def setting(description, *, config_key="", default=_MISSING, low=None, high=None, choices=()):
+def setting(description, *, config_key="", default=_MISSING, low=None, high=None, choices=(), dynamic_typing=False):
     """A dataclass field described by a :class:`Spec`; give ``config_key`` or ``default``."""
     if (config_key == "") == (default is _MISSING):
         raise ValueError(f"setting '{description}': give exactly one of config_key or default")
-    spec = Spec(description, config_key, None if default is _MISSING else default, low, high, tuple(choices))
+    spec = Spec(description, config_key, None if default is _MISSING else default, low, high, tuple(choices),
+                dynamic_typing=bool(dynamic_typing))
     return dataclasses.field(metadata={"spec": spec})
 
 
@@ -89,6 +93,8 @@ def default_value(kind, spec, config):
 
 def check(name, kind, spec, value):
     """Raise ValueError naming the setting and its limit when ``value`` is not acceptable; returns ``value``."""
+    if spec.dynamic_typing:
+        return value
     if kind is float and isinstance(value, int) and not isinstance(value, bool):
         value = float(value)
     if not isinstance(value, kind) or (kind is int and isinstance(value, bool)):

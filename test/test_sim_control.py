@@ -12,6 +12,7 @@ from dexter_driver.sim_control.control import (FAST_FEATURES, REALTIME_FEATURES,
 from dexter_model import RobotModel
 
 MODEL = RobotModel.from_yaml("dexter")
+HOME_DEG = MODEL.to_user(MODEL.home)
 
 
 def test_the_enums_carry_the_values_of_the_standard_messages():
@@ -225,9 +226,12 @@ def test_initial_position_home_or_degrees_per_joint():
     q_deg = MODEL.to_user(MODEL.home) + 5.0
     text = ", ".join(f"{v:g}" for v in q_deg)
     assert np.allclose(initial_position(MODEL, text), MODEL.from_user(q_deg))
+    assert np.allclose(initial_position(MODEL, q_deg.tolist()), MODEL.from_user(q_deg))
+    assert np.allclose(initial_position(MODEL, [int(round(v)) for v in HOME_DEG]), MODEL.home, atol=1e-9)
 
 
-@pytest.mark.parametrize("text, named", [("1, 2", "2 angles"), ("a, b", "home or"), ("1e6, " * 7 + "0", "J1")])
+@pytest.mark.parametrize("text, named", [("1, 2", "2 angles"), ("a, b", "home or"), ("1e6, " * 7 + "0", "J1"),
+                                         ([1.0, 2.0], "2 angles")])
 def test_a_bad_initial_position_is_refused_by_name(text, named):
     with pytest.raises(ValueError, match="initial_q") as error:
         initial_position(MODEL, text)

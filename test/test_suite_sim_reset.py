@@ -56,10 +56,13 @@ def test_after_a_reset_all_the_same_moves_give_the_joint_states_of_a_fresh_start
 
 
 def test_realtime_mode_serves_state_resets_and_refuses_what_needs_its_own_time(ros):
-    driver = NodeProcess("dexter_driver", {"mode": "realtime"})
+    """Also: the driver starts, and a state reset puts the arm, at ``initial_q`` given as a list."""
+    initial_deg = MODEL.to_user(MODEL.home) + np.array([10.0, -5.0, 0.0, 5.0, 0.0, 0.0, 0.0, 0.0])
+    driver = NodeProcess("dexter_driver", {"mode": "realtime", "initial_q": [float(v) for v in initial_deg]})
     client = RosClient("sim_realtime")
     try:
         client.call_until_answered(GetSimulatorFeatures, f"{NS}/get_simulator_features", timeout=60.0)
+        assert np.allclose(read_q(client), initial_deg, atol=0.01)
         features = set(client.call(GetSimulatorFeatures, f"{NS}/get_simulator_features").features.features)
         assert features == {SimulatorFeatures.SIMULATION_RESET, SimulatorFeatures.SIMULATION_RESET_STATE,
                             SimulatorFeatures.SIMULATION_RESET_SPAWNED, SimulatorFeatures.SIMULATION_STATE_GETTING,
@@ -73,7 +76,7 @@ def test_realtime_mode_serves_state_resets_and_refuses_what_needs_its_own_time(r
         answer = client.call(StepSimulation, f"{NS}/step_simulation", StepSimulation.Request(steps=1)).result
         assert answer.result == UNSUPPORTED and "realtime" in answer.error_message
         assert reset(client, ResetSimulation.Request.SCOPE_STATE).result == Result.RESULT_OK
-        assert np.allclose(read_q(client), MODEL.to_user(MODEL.home), atol=0.01)
+        assert np.allclose(read_q(client), initial_deg, atol=0.01)
         state = client.call(GetSimulationState, f"{NS}/get_simulation_state").state.state
         assert state == SimulationState.STATE_PLAYING
     finally:

@@ -356,26 +356,28 @@ class SimulationControl:
         self.notify()
 
 
-def initial_position(model, text):
-    """The arm's position after a state reset, rad, from the ``initial_q`` parameter ``text``.
+def initial_position(model, value):
+    """The arm's position after a state reset, rad, from the ``initial_q`` parameter ``value``.
 
     Parameters
     ----------
     model : dexter_model.RobotModel
         The robot (joint count, user convention, limits).
-    text : str
-        ``home``, or one angle per joint in degrees of the move services' convention, comma-separated.
+    value : str or sequence of float
+        ``home``, or one angle per joint in degrees of the move services' convention: numbers, or a string
+        of them separated by commas.
 
     Raises
     ------
     ValueError
         Not ``home`` nor ``n`` numbers, or a joint outside its limits (the message names it).
     """
-    if text.strip().lower() == "home":
+    if isinstance(value, str) and value.strip().lower() == "home":
         return model.home.copy()
+    text = value if isinstance(value, str) else ", ".join(str(v) for v in value)
     try:
         q_deg = [float(v) for v in text.replace(",", " ").split()]
-    except ValueError:
+    except (TypeError, ValueError):
         raise ValueError(f"parameter initial_q = '{text}': give home or {model.n} angles in degrees") from None
     if len(q_deg) != model.n:
         raise ValueError(f"parameter initial_q = '{text}': {len(q_deg)} angles, the arm has {model.n} joints")
