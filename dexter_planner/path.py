@@ -194,9 +194,10 @@ def follow_path(model, ik, solve, s_grid, q_start, max_step, max_bisections, fre
     PathSamples
     """
     # Without a redundant joint the solution near the last sample is locally unique: a warm start predicted
-    # along the path converges to it. With one, the prediction leaves out its self-motion part, which would
-    # otherwise carry on from sample to sample (the redundant joints would drift, not stay where the last
-    # sample left them).
+    # along the path converges to it. With one, the prediction's self-motion part is replaced by the one a
+    # Newton step from the last sample would make (Newton.predicted_motion): a self-motion of its own would
+    # carry on from sample to sample (the redundant joints would drift, not stay where the last sample
+    # left them).
     unique, newton = len(free) <= _TASK_ROWS, ik.newton
     s_grid = np.asarray(s_grid, dtype=float)
     s_out = [float(s_grid[0])]
@@ -214,7 +215,7 @@ def follow_path(model, ik, solve, s_grid, q_start, max_step, max_bisections, fre
                 # The joints change smoothly along s: the line through the last two samples predicts the
                 # next solution far closer than the last sample does (no Newton step or one instead of two).
                 ahead = (q_a - q_out[-2]) * ((target - s_a) / (s_a - s_out[-2]))
-                warm = q_a + (ahead if unique else newton.task_motion(q_a.tolist(), ahead, free))
+                warm = q_a + (ahead if unique else newton.predicted_motion(q_a.tolist(), ahead, free))
             else:
                 warm = q_a
             solution = solve(target, warm)

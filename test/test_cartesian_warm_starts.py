@@ -79,16 +79,37 @@ def test_with_a_redundant_joint_the_prediction_leaves_out_the_self_motion(ik):
         assert np.linalg.norm(move) > 0.0
 
 
-def test_task_motion_moves_the_task_as_the_given_motion_does(ik):
-    q = np.radians(Q_DEG).tolist()
+def test_predicted_motion_moves_the_task_as_the_given_motion_does_without_its_self_motion(ik):
+    q = np.radians(Q_DEG).tolist()  # every joint inside the inner 80 % of its range: no null-space push
     free = list(range(MODEL.n))
     dq = np.radians([0.5, -0.3, 0.2, 0.4, 0.1, -0.2, 0.3, 0.6])
     fresh = IKSolver(MODEL, library_size=0).newton  # no step taken yet: a Jacobian built at q
-    moved = fresh.task_motion(q, dq, free)
+    assert fresh.null_motion(q, free, 1.0) is None
+    moved = fresh.predicted_motion(q, dq, free)
     null = SelfMotion(ik.kernel, free, 1.0, 1.0).direction(q)
     assert abs(float(moved @ null)) <= 1e-9
     # the minimum-norm motion with the same task motion: dq less its self-motion part
     assert np.abs(moved - (dq - (dq @ null) * null)).max() <= 1e-6
+
+
+def test_predicted_motion_near_a_limit_has_the_self_motion_of_a_newton_step(ik):
+    q_deg = list(Q_DEG)
+    q_deg[3] = 110.0  # J3 in the outer 20 % of its range: the null-space motion pushes it back
+    q = np.radians(q_deg).tolist()
+    free = list(range(MODEL.n))
+    dq = np.radians([0.5, -0.3, 0.2, 0.4, 0.1, -0.2, 0.3, 0.6])
+    newton = IKSolver(MODEL, library_size=0).newton
+    moved = newton.predicted_motion(q, dq, free)
+    null = SelfMotion(ik.kernel, free, 1.0, 1.0).direction(q)
+    O, Z, _, p = ik.kernel.frames(q)
+    _, offset, gS, gE, gW = ik.kernel.elbow_terms(O)
+    J = np.array(ik.kernel.jacobian_elbow(O, Z, p, gS, gE, gW, offset)).T
+    z = np.array(newton.null_motion(q, free, float(np.sum((J @ dq) ** 2))))
+    assert z[3] < 0.0 and np.count_nonzero(z) == 1
+    assert np.abs(J @ moved - J @ dq).max() <= 1e-6 * np.abs(J @ dq).max()
+    # the self-motion part is that of z, as in the Newton step z + J^+ (e - J z)
+    assert float(moved @ null) == pytest.approx(float(z @ null), rel=1e-6)
+    assert abs(float(z @ null)) > 1e-3 * np.linalg.norm(dq)
 
 
 def test_an_attempt_from_where_the_last_one_ended_gives_the_same_result_as_a_fresh_one(ik):

@@ -57,6 +57,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from scipy.linalg.lapack import dposv as _dposv
+from scipy.linalg.lapack import dpotrf as _dpotrf
 from scipy.linalg.lapack import dpotrs as _dpotrs
 
 from dexter_model.pose import wrap_angle
@@ -66,7 +67,7 @@ __all__ = ["Attempt", "Newton"]
 _array = np.array
 _dot = np.dot
 
-# Largest joint distance (rad) from the last step's configuration at which task_motion uses its Jacobian.
+# Largest joint distance (rad) from the last step's configuration at which predicted_motion uses its Jacobian.
 _FACTOR_REACH = 0.02
 
 
@@ -199,15 +200,15 @@ class Newton:
         frames, elbow_terms = kernel.frames, kernel.elbow_terms
         jacobian_all, jacobian_elbow = kernel.jacobian_all, getattr(kernel, "jacobian_elbow", None)
         all_free = len(free) == self.n
-        lower, upper, middle, inner = self.lower, self.upper, self.middle, self.null_inner
+        lower, upper = self.lower, self.upper
         tol_p2, tol_o, tol_e = self.position_tolerance ** 2, self.orientation_tolerance, self.elbow_tolerance
         damping2, gain = self.damping2, self.damping_gain
-        max_step, null_gain, null_fade = self.max_step, self.null_gain, self.null_fade
+        max_step = self.max_step
         patience, progress = self.patience, self.progress
         step = self.step
         G, (gx, gy, gz) = goal
         k = len(free)
-        use_null = k > (7 if has_elbow else 6) and null_gain > 0.0
+        use_null = k > (7 if has_elbow else 6) and self.null_gain > 0.0
         array = np.array
         best_merit = math.inf
         since_best = 0
@@ -255,22 +256,7 @@ class Newton:
                 e = array((ex, ey, ez, rx, ry, rz))
             Jt = array(cols if all_free else [cols[j] for j in free])  # k x m
             lam2 = damping2 + gain * merit
-            z = None
-            if use_null:
-                # Gradient of w(q) = -1/2 sum max(0, |q - mid| - inner)^2: pushes joints that
-                # are in the outer zone of their range back towards the middle.
-                scale = math.sqrt(merit) / null_fade
-                scale = null_gain * (scale if scale < 1.0 else 1.0)
-                for idx, j in enumerate(free):
-                    off = q[j] - middle[j]
-                    if off > inner[j]:
-                        if z is None:
-                            z = [0.0] * k
-                        z[idx] = scale * (inner[j] - off)
-                    elif off < -inner[j]:
-                        if z is None:
-                            z = [0.0] * k
-                        z[idx] = scale * (-inner[j] - off)
+            z = self.null_motion(q, free, merit) if use_null else None
             dq = step(Jt, e, z, lam2, merit)
             factor = (tuple(q), Jt, self._cholesky)
             if at_limit:
@@ -312,14 +298,39 @@ class Newton:
             return Attempt(q, converged, it, pos, theta, abs(de), offset, merit)
         return Attempt(q, converged, it, pos, theta, math.nan, math.nan, merit)
 
-    def task_motion(self, q, dq, free):
-        """The minimum-norm joint motion that moves the pose and the elbow angle as ``dq`` does, at ``q``.
+    def null_motion(self, q, free, merit):
+        """The null-space joint motion ``z`` of a step at ``q`` (list, rad) with task error ``merit``: list or None.
 
-        ``J^+ J dq`` for the pose + elbow Jacobian ``J`` of the joints ``free`` at ``q`` (lists, rad):
-        ``dq`` without its self-motion part. A prediction of the next solution along a path made with it
-        leaves the redundant joints where the last solution had them, as a solve from that solution does.
-        The Jacobian is that of the last Newton step when it was taken within ``_FACTOR_REACH`` of ``q``
-        on the same joints (its Cholesky factor reused), else built at ``q``.
+        Gradient of ``w(q) = -1/2 sum max(0, |q - mid| - inner)^2``: pushes joints that are in the outer
+        zone of their range back towards the middle, in proportion to the error up to ``null_fade``.
+        None when every free joint is inside the zone.
+        """
+        middle, inner = self.middle, self.null_inner
+        scale = math.sqrt(merit) / self.null_fade
+        scale = self.null_gain * (scale if scale < 1.0 else 1.0)
+        z = None
+        for idx, j in enumerate(free):
+            off = q[j] - middle[j]
+            if off > inner[j]:
+                if z is None:
+                    z = [0.0] * len(free)
+                z[idx] = scale * (inner[j] - off)
+            elif off < -inner[j]:
+                if z is None:
+                    z = [0.0] * len(free)
+                z[idx] = scale * (-inner[j] - off)
+        return z
+
+    def predicted_motion(self, q, dq, free):
+        """The joint motion from ``q`` that a warm solve along a path starts with, for a predicted motion ``dq``.
+
+        ``J^+ J dq + (I - J^+ J) z`` for the pose + elbow Jacobian ``J`` of the joints ``free`` at ``q``
+        (lists, rad) and the null-space motion ``z`` (:meth:`null_motion`) for the task error ``J dq``:
+        ``dq`` without its self-motion part, plus the self-motion that a Newton step from ``q`` towards the
+        predicted pose would make. A solve started there leaves the redundant joints where a solve from
+        ``q`` itself would (a prediction's own self-motion would carry on from sample to sample). The
+        Jacobian is that of the last Newton step when it was taken within ``_FACTOR_REACH`` of ``q`` on the
+        same joints (its Cholesky factor reused), else built at ``q``.
 
         Returns
         -------
@@ -327,26 +338,26 @@ class Newton:
             rad; zero on the joints that are not free.
         """
         at, factor_free, Jt, c = self._factor
-        if factor_free == free and max(abs(a - b) for a, b in zip(at, q)) <= _FACTOR_REACH:
-            # the last step's Jacobian and factor, from a configuration this close: good enough for a
-            # prediction, and no Jacobian to build
-            out = np.zeros(self.n)
-            out[free] = _dot(Jt, _dpotrs(c, _dot(_array([dq[j] for j in free]), Jt))[0])
-            return out
-        last_q, last_kinematics = self._last
-        if last_q == q and last_kinematics[4] is not None:
-            O, Z, _, p, (_, offset, gS, gE, gW) = last_kinematics
-        else:
-            O, Z, _, p = self.kernel.frames(q)
-            _, offset, gS, gE, gW = self.kernel.elbow_terms(O)
-        cols = self.kernel.jacobian_elbow(O, Z, p, gS, gE, gW, offset)
-        Jt = _array([cols[j] for j in free])  # k x 7
-        d = _array([dq[j] for j in free])
-        A = _dot(Jt.T, Jt)
-        A.flat[:: A.shape[0] + 1] += self.damping2
-        _, x, _ = _dposv(A, _dot(d, Jt))
+        if not (factor_free == free and max(abs(a - b) for a, b in zip(at, q)) <= _FACTOR_REACH):
+            last_q, last_kinematics = self._last
+            if last_q == q and last_kinematics[4] is not None:
+                O, Z, _, p, (_, offset, gS, gE, gW) = last_kinematics
+            else:
+                O, Z, _, p = self.kernel.frames(q)
+                _, offset, gS, gE, gW = self.kernel.elbow_terms(O)
+            cols = self.kernel.jacobian_elbow(O, Z, p, gS, gE, gW, offset)
+            Jt = _array([cols[j] for j in free])  # k x 7
+            A = _dot(Jt.T, Jt)
+            A.flat[:: A.shape[0] + 1] += self.damping2
+            c = _dpotrf(A)[0]
+        task = _dot(_array([dq[j] for j in free]), Jt)  # J dq
+        move = _dot(Jt, _dpotrs(c, task)[0])
+        z = self.null_motion(q, free, float(_dot(task, task)))
+        if z is not None:
+            z = _array(z)
+            move += z - _dot(Jt, _dpotrs(c, _dot(z, Jt))[0])
         out = np.zeros(self.n)
-        out[free] = _dot(Jt, x)
+        out[free] = move
         return out
 
     def step(self, Jt, e, z, lam2, merit):
