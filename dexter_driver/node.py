@@ -13,6 +13,10 @@ service handling never blocks the loop.
 :mod:`dexter_driver.reads.read_supervisor`) from the encoder reading the loop
 writes to shared memory every step: a read then never waits for the loop's
 share of the GIL. ``read_server:=node`` serves them from this node instead.
+
+Simulation control (``simulation_interfaces``: reset, pause, steps) is served by
+:mod:`dexter_driver.sim_control.server`; the loop thread carries its resets and steps out, handed over
+through :class:`~dexter_driver.sim_control.control.SimulationControl`.
 """
 
 import math
