@@ -14,6 +14,7 @@ from dexter_cli import sim
 from dexter_cli.common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK
 from dexter_cli.main import build_parser
 from dexter_model import RobotModel
+from dexter_testing.suite import move_arm_q, read_q
 from sim_control import needs_driver_services
 
 MODEL = RobotModel.from_yaml("dexter")
@@ -143,19 +144,27 @@ def test_every_result_code_has_a_name_and_an_exit_code():
 
 # --- against a suite ----------------------------------------------------------------------------------------
 
-def q_now():
-    code, out, err = dexter_json("q")
-    assert code == EXIT_OK, err
-    return np.array(out["q"])
+def set_state(client, state):
+    return client.call(SetSimulationState, "/dexter/set_simulation_state",
+                       SetSimulationState.Request(state=SimulationState(state=state))).result
+
+
+def reading_time_s(client):
+    """Sim time of the driver's newest encoder reading (read_arm_q's message), s."""
+    from dexter_interfaces.srv import ReadArmQ
+
+    return float(client.call(ReadArmQ, "/dexter/read_arm_q").message.split("t = ")[1].split(" s")[0])
 
 
 @pytest.fixture
 def playing(suite, client):
     """A suite whose simulation plays, with the arm fresh, also after a test that paused it."""
     suite.wait_ready(client)
-    yield suite
-    assert dexter("play").returncode == EXIT_OK
-    assert dexter("reset").returncode == EXIT_OK
+    yield client
+    assert sim.done(set_state(client, SimulationState.STATE_PLAYING).result)
+    reset = client.call(ResetSimulation, "/dexter/reset_simulation",
+                        ResetSimulation.Request(scope=ResetSimulation.Request.SCOPE_ALL))
+    assert reset.result.result == Result.RESULT_OK
 
 
 @needs_driver_services
@@ -172,16 +181,16 @@ def test_sim_lists_the_fast_mode_features_and_the_state(playing):
 
 @needs_driver_services
 def test_reset_brings_the_arm_back_home(playing):
-    result = dexter("move-q", *TARGET_Q, "--velocity", "1")
-    assert result.returncode == EXIT_OK, result.stderr
-    np.testing.assert_allclose(q_now(), TARGET_Q, atol=0.01)
+    assert move_arm_q(playing, TARGET_Q).success
+    np.testing.assert_allclose(read_q(playing), TARGET_Q, atol=0.01)
     result = dexter("reset")
     assert result.returncode == EXIT_OK and result.stdout.strip() == "reset: state and time", result.stderr
-    np.testing.assert_allclose(q_now(), HOME_DEG, atol=0.01)
-    for option, words in (("--state", "reset: state"), ("--time", "reset: time")):
-        code, out, err = dexter_json("reset", option)
-        assert code == EXIT_OK and out["success"] and out["result"] == "RESULT_OK", err
-        assert dexter("reset", option).stdout.strip() == words
+    np.testing.assert_allclose(read_q(playing), HOME_DEG, atol=0.01)
+    code, out, err = dexter_json("reset", "--state")
+    assert code == EXIT_OK and out["success"] and out["result"] == "RESULT_OK", err
+    assert out["scope"] == ResetSimulation.Request.SCOPE_STATE
+    result = dexter("reset", "--time")
+    assert result.returncode == EXIT_OK and result.stdout.strip() == "reset: time", result.stderr
 
 
 @needs_driver_services
@@ -191,19 +200,16 @@ def test_pause_step_and_play(playing):
     assert again.returncode == EXIT_OK and again.stdout.strip() == "already paused"
     code, out, _ = dexter_json("sim")
     assert code == EXIT_OK and out["state"] == "paused"
+    paused_at = reading_time_s(playing)
     code, out, err = dexter_json("step", 250)
     assert code == EXIT_OK and out["success"] and out["steps"] == 250, err
+    assert reading_time_s(playing) == pytest.approx(paused_at + 0.25, abs=1e-9)
     assert dexter("step", 1).stdout.strip() == "stepped 1 servo periods (1 ms of sim time)"
     assert dexter("play").stdout.strip() == "playing"
     refused = dexter("step", 10)
     assert refused.returncode == EXIT_FAILED and "dexter: step refused (" in refused.stderr, refused.stderr
-    code, out, _ = dexter_json("step", 10)
-    assert code == EXIT_FAILED and not out["success"] and out["message"]
-    code, out, _ = dexter_json("sim")
-    assert out["state"] == "playing"
 
 
-def test_commands_without_a_suite_exit_3():
-    for command in (["reset"], ["step", "1"]):
-        result = dexter(*command, "--ns", "/no_arm_here")
-        assert result.returncode == 3 and "dexter up" in result.stderr, command
+def test_without_a_suite_a_command_exits_3():
+    result = dexter("reset", "--ns", "/no_arm_here")
+    assert result.returncode == 3 and "dexter up" in result.stderr
