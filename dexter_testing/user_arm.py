@@ -235,6 +235,9 @@ class ArmSession:
         self.suite = Suite(driver_params={**(driver_params or {}), "mode": "fast"})
         try:
             self.suite.wait_ready(self.client)
+            # The driver may see the planner and the controller a little after the client does: a move to
+            # where the arm is asks until it does, so that a test's first move (any kind) is not refused.
+            move_arm_q(self.client, read_q(self.client), velocity=1.0)
         except BaseException:
             self.close()
             raise
