@@ -1,12 +1,13 @@
 """``dexter_controller``: tracks planned trajectories, commands the driver at the state rate."""
 
+import functools
 import math
 import sys
+import threading
 
 import numpy as np
 from rclpy.node import Node
 from diagnostic_msgs.msg import DiagnosticArray
-from sensor_msgs.msg import JointState
 
 from dexter_common import topics
 from dexter_common.conversions import float_array, stamp_to_ns, tolerances_from_msg, trajectory_points
@@ -23,6 +24,7 @@ from .messages import command_message
 from .pairing import MotionPairing, Received
 from .plausibility import PublisherWatch, StateHistory
 from .settings import ControllerSettings
+from .state_intake import StateIntake
 from .tracking import Tracker
 
 #: Recent joint states kept to check requests against, ns of their stamps.
@@ -33,6 +35,16 @@ DRIVER_GAP_NS = 1_000_000_000
 START_TOLERANCE_DEG = 0.05
 #: The topic of each kind of message the pairing drops.
 DROP_TOPICS = {Received.REQUEST: topics.MOTION_REQUEST, Received.TRAJECTORY: topics.PLANNED_TRAJECTORY}
+
+
+def _one_at_a_time(handler):
+    """Run ``handler`` under the node's lock: the joint states come in the intake's thread, everything else
+    in the executor's, and each message acts on the pairing and the tracker as a whole."""
+    @functools.wraps(handler)
+    def locked(self, *args):
+        with self._lock:
+            return handler(self, *args)
+    return locked
 
 
 class ControllerNode(Node):
@@ -49,6 +61,7 @@ class ControllerNode(Node):
         self.last_update_ns = None
         self.latest_state = None
         self.drops = DropCounter()
+        self._lock = threading.Lock()
         self.pairing = MotionPairing(StateHistory(
             span_ns=HISTORY_NS, tolerance=math.radians(START_TOLERANCE_DEG),
             max_velocity=self.model.limits.velocity, driver_gap_ns=DRIVER_GAP_NS))
@@ -57,22 +70,25 @@ class ControllerNode(Node):
         self.create_subscription(PlannedTrajectory, topics.PLANNED_TRAJECTORY, self._on_trajectory, topics.RELIABLE)
         self.create_subscription(MotionRequest, topics.MOTION_REQUEST, self._on_request, topics.RELIABLE)
         self.state_writers = PublisherWatch()
-        self.state_sub = self.create_subscription(JointState, topics.JOINT_STATES, self._on_state, 1)
+        self.state_intake = StateIntake(self, self._on_state)
         # A publisher that went away (its count fell) is noticed on a timer: rclpy's matched-event callback
         # can fail to convert its argument while the node shuts down.
         self.create_timer(0.2, self._watch_state_publishers)
         self.diagnostics_pub = self.create_publisher(DiagnosticArray, topics.DIAGNOSTICS, topics.STREAM_DEPTH)
         self.create_timer(1.0, self._publish_diagnostics)
+        self.state_intake.start()
         self.get_logger().info(f"Dexter controller up: {p.mode}")
 
     def _drop(self, topic, reason, detail=""):
         self.drops.drop(topic, reason, detail)
         self.get_logger().warning(f"{topic} dropped: {reason.value} ({detail})", throttle_duration_sec=1.0)
 
+    @_one_at_a_time
     def _on_trajectory(self, msg):
         if msg.success:
             self._apply(self.pairing.trajectory(msg.motion_id, stamp_to_ns(msg.stamp), msg))
 
+    @_one_at_a_time
     def _on_request(self, msg):
         if msg.type == MotionRequest.TYPE_STOP:
             status = self.tracker.stop(msg.motion_id)
@@ -135,12 +151,14 @@ class ControllerNode(Node):
                 self._publish_status(status, msg.stamp)
         self.last_update_ns = None
 
+    @_one_at_a_time
     def _watch_state_publishers(self):
-        self.state_writers.lost(self.state_sub.get_publisher_count())
+        self.state_writers.lost(self.state_intake.publisher_count())
 
+    @_one_at_a_time
     def _on_state(self, msg):
         self.latest_state = msg
-        new_driver = self.state_writers.state(self.state_sub.get_publisher_count())
+        new_driver = self.state_writers.state(self.state_intake.publisher_count())
         self._apply(self.pairing.state(stamp_to_ns(msg.header.stamp), msg.position, new_driver), msg)
 
     def _track(self, msg):
@@ -173,13 +191,15 @@ class ControllerNode(Node):
         msg.stamp = stamp
         self.status_pub.publish(msg)
 
+    @_one_at_a_time
     def _publish_diagnostics(self):
         stamp = self.get_clock().now().to_msg()
         self.diagnostics_pub.publish(drops_status(f"{self.get_fully_qualified_name()}: received messages",
                                                   self.drops, stamp))
 
     def close(self):
-        """Release the dynamics model."""
+        """Stop the state intake, then release the dynamics model."""
+        self.state_intake.close()
         self.dynamics.close()
 
 

@@ -1,0 +1,76 @@
+"""The controller's ``joint_states`` intake: a thread of its own takes each state from a wait set, no executor.
+
+Each state the driver publishes is answered by a ``joint_command`` that the
+driver, in fast mode, waits for. Through rclpy's executor every state costs a
+hand-over (the executor's wait set rebuilt over every entity of the node, its
+task machinery, then the callback): a third of a millisecond to two per state
+on the machines here, as much as the whole state period allows at 10x real
+time. So the subscription lives on a node of its own that no executor spins,
+and this thread waits on it alone and calls back at once, as the driver's
+servo loop takes ``joint_command`` (:mod:`dexter_common.rcl_wait`). The
+controller node's other subscriptions and timers stay on its executor.
+"""
+
+import threading
+
+import rclpy
+from sensor_msgs.msg import JointState
+
+from dexter_common import topics
+from dexter_common.rcl_wait import EntityWaitSet, take_message
+
+#: Name of the intake's own node, beside the controller's (same namespace).
+INTAKE_NODE_NAME = "dexter_controller_states"
+#: Longest wait for a state before the thread looks whether it is to stop, ns.
+WAIT_NS = 50_000_000
+
+
+class StateIntake:
+    """Takes ``joint_states`` in a thread of its own and hands each message to ``on_state``.
+
+    Parameters
+    ----------
+    node : rclpy.node.Node
+        The controller node (context and namespace).
+    on_state : callable
+        Called with each ``sensor_msgs/JointState`` taken, in this thread.
+    """
+
+    def __init__(self, node, on_state):
+        self.context = node.context
+        self.on_state = on_state
+        self._node = rclpy.create_node(INTAKE_NODE_NAME, namespace=node.get_namespace(), context=node.context)
+        self.subscription = self._node.create_subscription(JointState, topics.JOINT_STATES, on_state, 1)
+        self._wait_set = EntityWaitSet(node.context, subscriptions=[self.subscription])
+        self._running = True
+        self._thread = threading.Thread(target=self._loop, name="joint-states", daemon=True)
+
+    def start(self):
+        """Start taking states."""
+        self._thread.start()
+
+    def publisher_count(self):
+        """Publishers of ``joint_states`` matched by the subscription."""
+        return self.subscription.get_publisher_count()
+
+    def _loop(self):
+        try:
+            while self._running and self.context.ok():
+                if not self._wait_set.wait(WAIT_NS):
+                    continue
+                msg = take_message(self.subscription)
+                while msg is not None and self._running:
+                    self.on_state(msg)
+                    msg = take_message(self.subscription)
+        except Exception:  # noqa: BLE001 - a wait or take racing the shutdown is expected; anything else is not
+            if self.context.ok() and self._running:
+                # A controller that no longer answers states must not linger as if it did: stop the node.
+                rclpy.try_shutdown(context=self.context)
+                raise
+
+    def close(self):
+        """Stop the thread and destroy the intake's node."""
+        self._running = False
+        if self._thread.is_alive() and self._thread is not threading.current_thread():
+            self._thread.join()
+        self._node.destroy_node()
