@@ -20,7 +20,7 @@ from dexter_model.motion_state import ErrorCode, MotionState
 from dexter_model.trajectory_goal import resolve_tolerances
 
 from .dynamics import DynamicsModel
-from .messages import command_message
+from .messages import CommandBytes
 from .pairing import MotionPairing, Received
 from .plausibility import PublisherWatch, StateHistory
 from .settings import ControllerSettings
@@ -66,6 +66,7 @@ class ControllerNode(Node):
             span_ns=HISTORY_NS, tolerance=math.radians(START_TOLERANCE_DEG),
             max_velocity=self.model.limits.velocity, driver_gap_ns=DRIVER_GAP_NS))
         self.command_pub = self.create_publisher(JointCommand, topics.JOINT_COMMAND, topics.RELIABLE)
+        self.command_bytes = CommandBytes()  # joint_command published as bytes: the message costs 10x more
         self.status_pub = self.create_publisher(MotionStatus, topics.MOTION_STATUS, topics.STATUS)
         self.create_subscription(PlannedTrajectory, topics.PLANNED_TRAJECTORY, self._on_trajectory, topics.RELIABLE)
         self.create_subscription(MotionRequest, topics.MOTION_REQUEST, self._on_request, topics.RELIABLE)
@@ -173,7 +174,8 @@ class ControllerNode(Node):
         command, status = self.tracker.update(stamp_ns * 1e-9, np.asarray(msg.position), np.asarray(msg.velocity))
         self.last_update_ns = stamp_ns
         if command is not None:
-            self.command_pub.publish(command_message(command, motion_id, msg.header.stamp))
+            stamp = msg.header.stamp
+            self.command_pub.publish(self.command_bytes.pack(command, motion_id, stamp.sec, stamp.nanosec))
         if status is not None:
             self._publish_status(status, msg.header.stamp)
 
