@@ -54,6 +54,7 @@ from __future__ import annotations
 
 import math
 from dataclasses import dataclass
+from itertools import chain as _chain
 
 import numpy as np
 from scipy.linalg.lapack import dposv as _dposv
@@ -254,7 +255,8 @@ class Newton:
             else:
                 cols = jacobian_all(O, Z, p)
                 e = array((ex, ey, ez, rx, ry, rz))
-            Jt = array(cols if all_free else [cols[j] for j in free])  # k x m
+            # k x m, built from one flat list: half the cost of numpy reading nested lists
+            Jt = array(list(_chain(*(cols if all_free else [cols[j] for j in free])))).reshape(k, -1)
             lam2 = damping2 + gain * merit
             z = self.null_motion(q, free, merit) if use_null else None
             dq = step(Jt, e, z, lam2, merit)
@@ -346,7 +348,7 @@ class Newton:
                 O, Z, _, p = self.kernel.frames(q)
                 _, offset, gS, gE, gW = self.kernel.elbow_terms(O)
             cols = self.kernel.jacobian_elbow(O, Z, p, gS, gE, gW, offset)
-            Jt = _array([cols[j] for j in free])  # k x 7
+            Jt = _array(list(_chain(*[cols[j] for j in free]))).reshape(len(free), -1)  # k x 7
             A = _dot(Jt.T, Jt)
             A.flat[:: A.shape[0] + 1] += self.damping2
             c = _dpotrf(A)[0]
