@@ -29,8 +29,6 @@ How each motion ended (which of its commands the core still takes) is the
 
 import numpy as np
 
-from dexter_model import transmission_statics
-
 from .encoder import Encoders
 from .friction_compensation import MotorFrictionCompensation
 from .lifecycle import MotionLifecycle, Refusal, RefusalKind
@@ -38,6 +36,7 @@ from .measurement import Measurement
 from .pid import JointPid, PidGains, StandstillBoost
 from .reference import Horizon, stop_ramp, validate_horizon
 from .requests import Hold, RequestSlot, Stop, Track
+from .rest import rest_on_cables
 from .servo_kernel import decoupling
 from .sim import ArmSimulation
 from .transmission import Transmission, TransmissionModel, stop_taper_s
@@ -149,7 +148,7 @@ class DriverCore:
             self.encoders.reset(q)
             q_meas = self.encoders.position
         else:
-            q_meas = self._reset_cable(q, settled)
+            q_meas = rest_on_cables(self.drive, self.sim, self.encoders, q, settled)
         # Preload the integrator with the holding torque so the servo starts bumplessly.
         holding = self._holding_torque(q_meas)
         self.pid.reset(q_meas, integral_torque=holding)
@@ -169,22 +168,6 @@ class DriverCore:
         self._steps = 0
         with self._lock:
             self._measurement = Measurement(0.0, 0, *m.values, m.truth)
-
-    def _reset_cable(self, q, settled):
-        """Encoders reading ``q`` (rad), links at rest on the cables (see :meth:`reset`); returns q_meas."""
-        drive = self.drive
-        if settled:
-            C = drive.coupling.matrix()
-            rest = transmission_statics.equilibrium(q, self.sim.gravity_torque, drive.params.stiffness, C)
-            if not rest.success:
-                raise RuntimeError(f"no rest position of the links under gravity at {q.tolist()} rad: {rest.reason}")
-            links, load = rest.q, self.sim.gravity_torque(rest.q).tolist()
-        else:
-            links, load = q, None
-        self.sim.reset(links)
-        drive.reset(links.tolist(), link_load=load)
-        self.encoders.reset(drive.phi)
-        return np.array(drive.coupling.solve(self.encoders.position.tolist()))
 
     # --- time -------------------------------------------------------------
 
