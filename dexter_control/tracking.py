@@ -22,6 +22,7 @@ from dexter_model.trajectory import SampledTrajectory
 from dexter_model.transmission_statics import StaticCompensation
 from dexter_model.trajectory_goal import ResolvedTolerances
 
+from .horizon import HorizonSampler
 from .laws import OperationalSpaceCorrection, TaskKinematics, feedforward
 from .settings import ControllerSettings
 
@@ -113,6 +114,7 @@ class _Motion:
     cartesian: bool
     free: np.ndarray
     trajectory: SampledTrajectory
+    horizon: HorizonSampler
     limits: ResolvedTolerances
     settle_time: float
     status_period: float
@@ -167,6 +169,7 @@ class Tracker:
         self.mode = mode
         self.period = float(period)
         self.offsets = self.period * np.arange(int(horizon))
+        self._weights = np.linspace(0.0, 1.0, max(int(horizon) - 1, 1))[:, None]  # _horizon_feedforward's
         self.tolerances = tolerances
         self.task = TaskKinematics(model)
         self.correction = (OperationalSpaceCorrection(self.task, cartesian_gain, cartesian_position_gain)
@@ -237,7 +240,7 @@ class Tracker:
         trajectory = SampledTrajectory(times, positions, velocities, accelerations)
         free = np.arange(1 if j0_fixed else 0, self.model.n)
         followed = tolerances is not None
-        self.motion = _Motion(motion_id, cartesian, free, trajectory,
+        self.motion = _Motion(motion_id, cartesian, free, trajectory, HorizonSampler(trajectory),
                               tolerances if followed else self.default_tolerances(),
                               0.0 if followed else self.tolerances.settle_time,
                               self.feedback_period if followed else self.status_period, followed,
@@ -285,7 +288,7 @@ class Tracker:
                 m.start_offset = q - m.trajectory.q_start
         tau = t - m.start_time
         ts = tau + self.offsets
-        Q, QD, QDD = m.trajectory.sample_many(ts)
+        Q, QD, QDD = m.horizon.sample(ts)
         if m.start_offset is not None:
             Q, QD = self._blend_start(m, ts, Q, QD)
         reference = Q[0].copy()
@@ -355,10 +358,9 @@ class Tracker:
             return feedforward(self.mode, self.dynamics, Q, QD, QDD)
         keys = [0, 1, count - 1]
         exact = feedforward(self.mode, self.dynamics, Q[keys], QD[keys], QDD[keys])
-        weights = np.linspace(0.0, 1.0, count - 1)[:, None]
         effort = np.empty_like(Q)
         effort[0] = exact[0]
-        effort[1:] = exact[1] + weights * (exact[2] - exact[1])
+        effort[1:] = exact[1] + self._weights * (exact[2] - exact[1])
         return effort
 
     @staticmethod
