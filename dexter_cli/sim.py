@@ -3,13 +3,13 @@
 
 Exit codes: 0 done, or already in the state asked for; 1 the driver refused (the result's name and its
 error message are printed: e.g. a step while playing, a feature the driver's mode does not offer); 2 bad
-input (a step count below 1); 3 the suite is not running; 130 interrupted.
+input (a step count below 1); 3 the suite is not running; 130 interrupted (a step's goal is canceled).
 """
 
 import json
 import sys
 
-from .common import EXIT_FAILED, EXIT_OK, json_option, open_session
+from .common import EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK, json_option, open_session
 
 #: Wall seconds to wait for the answer of a call that does not step (reset, state, features).
 CALL_TIMEOUT_S = 10.0
@@ -119,10 +119,11 @@ def add_parsers(sub, ros):
                                 description=f"Set the simulation state to {state}: {what}.")
         parser.set_defaults(run=run_set_state, subparser=parser, state=state)
     step = sub.add_parser("step", parents=parents, epilog=epilog,
-                          help="while paused, advance N servo periods of 1 ms (step_simulation)",
+                          help="while paused, advance N servo periods of 1 ms (simulate_steps)",
                           description="While the simulation is paused, advance exactly N servo periods (1 ms "
                           "of simulated time each; the controller answers in lockstep as when playing), then "
-                          "stay paused. The driver answers once the steps are done.")
+                          "stay paused: the simulate_steps action, its progress drawn on a terminal. Ctrl-C "
+                          "cancels the goal: the driver stops stepping (exit 130).")
     step.add_argument("steps", type=step_count, metavar="N", help="servo periods to step, >= 1")
     step.set_defaults(run=run_step, subparser=step)
     sim = sub.add_parser("sim", parents=parents, epilog=epilog,
@@ -176,17 +177,60 @@ def run_set_state(args, parser, session=None):
     return _report(args, response.result, state_names()[state], state=state_names()[state])
 
 
+def step_line(completed, remaining, width=20):
+    """The progress line of ``dexter step`` from the action's feedback."""
+    total = completed + remaining
+    filled = int(round(width * completed / total)) if total else width
+    return f"step [{'#' * filled}{'-' * (width - filled)}] {completed} of {total} servo periods"
+
+
+def simulate_steps(session, steps, stream=None):
+    """Run the ``simulate_steps`` action for ``steps`` servo periods, its feedback as a progress line on a
+    terminal; Ctrl-C cancels the goal (the driver stops stepping). Returns ``(Result, interrupted)``."""
+    from rclpy.action import ActionClient
+    from simulation_interfaces.action import SimulateSteps
+
+    from dexter_common.topics import SIMULATE_STEPS
+
+    from .progress import ProgressLine
+    from .session import CallFailed, wait_future
+
+    name = session.name(SIMULATE_STEPS)
+    action = ActionClient(session.node, SimulateSteps, name)
+    session.discover(lambda timeout: action.wait_for_server(timeout_sec=timeout), f"action {name}")
+    progress = ProgressLine(stream if stream is not None else sys.stdout)
+
+    def on_feedback(message):
+        progress.show(step_line(message.feedback.completed_steps, message.feedback.remaining_steps))
+
+    # Never sent twice: a repeat would step twice as far.
+    sent = session.in_spin_thread(lambda: action.send_goal_async(SimulateSteps.Goal(steps=steps),
+                                                                 feedback_callback=on_feedback))
+    if not wait_future(sent, CALL_TIMEOUT_S) or not sent.result().accepted:
+        raise CallFailed(f"{name} did not accept the goal within {CALL_TIMEOUT_S:g} s")
+    handle = sent.result()
+    result = session.in_spin_thread(handle.get_result_async)
+    interrupted = False
+    try:
+        wait_future(result, CALL_TIMEOUT_S + STEP_WALL_S * steps)
+    except KeyboardInterrupt:
+        interrupted = True
+        wait_future(session.in_spin_thread(handle.cancel_goal_async), CALL_TIMEOUT_S)
+        wait_future(result, CALL_TIMEOUT_S)
+    progress.clear()
+    if not result.done():
+        raise CallFailed(f"no result from {name}")
+    return result.result().result.result, interrupted
+
+
 def run_step(args, parser, session=None):
     """Step N servo periods; returns the exit code."""
-    from simulation_interfaces.srv import StepSimulation
-
-    from dexter_common.topics import STEP_SIMULATION
-
     with open_session(args, session) as s:
-        # Never sent twice: a repeat would step twice as far.
-        response = s.call(StepSimulation, STEP_SIMULATION, StepSimulation.Request(steps=args.steps),
-                          timeout=CALL_TIMEOUT_S + STEP_WALL_S * args.steps)
-    return _report(args, response.result, f"stepped {args.steps} servo periods ({args.steps} ms of sim time)",
+        result, interrupted = simulate_steps(s, args.steps)
+    if interrupted:
+        print(f"dexter: interrupted; {result.error_message}", file=sys.stderr)
+        return EXIT_INTERRUPTED
+    return _report(args, result, f"stepped {args.steps} servo periods ({args.steps} ms of sim time)",
                    steps=args.steps)
 
 

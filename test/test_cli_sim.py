@@ -11,7 +11,7 @@ from simulation_interfaces.srv import GetSimulationState, GetSimulatorFeatures, 
 
 from cli_harness import dexter, dexter_json
 from dexter_cli import sim
-from dexter_cli.common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_OK
+from dexter_cli.common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK
 from dexter_cli.main import build_parser
 from dexter_model import RobotModel
 from dexter_testing.suite import move_arm_q, read_q
@@ -85,21 +85,49 @@ def test_pause_and_play_set_the_state_and_already_there_is_done(command, state, 
                                   SetSimulationState.Response.INCORRECT_TRANSITION])
 def test_a_refusal_exits_1_naming_the_result_and_the_reason(code, capsys):
     name = sim.result_names()[code]
-    session = FakeSession(answering(code, "the simulation is playing: pause it first"))
-    assert run(["step", "5"], session) == EXIT_FAILED
+    session = FakeSession(answering(code, "the simulation is stopped"))
+    assert run(["pause"], session) == EXIT_FAILED
     captured = capsys.readouterr()
     assert captured.out == ""
-    assert f"refused ({name})" in captured.err and "pause it first" in captured.err
-    assert run(["step", "5", "--json"], FakeSession(answering(code, "no"))) == EXIT_FAILED
+    assert f"pause refused ({name})" in captured.err and "is stopped" in captured.err
+    assert run(["reset", "--json"], FakeSession(answering(code, "no"))) == EXIT_FAILED
     out = json.loads(capsys.readouterr().out)
-    assert out == {"success": False, "result": name, "result_code": code, "message": "no", "steps": 5}
+    assert out == {"success": False, "result": name, "result_code": code, "message": "no",
+                   "scope": ResetSimulation.Request.SCOPE_ALL}
 
 
-def test_a_step_is_never_sent_twice_and_waits_for_its_steps():
-    session = FakeSession(answering(Result.RESULT_OK))
-    assert run(["step", "250"], session) == EXIT_OK
-    name, request, repeatable = session.calls[0]
-    assert name == "step_simulation" and request.steps == 250 and not repeatable
+def stepping(monkeypatch, code, message="", interrupted=False):
+    """``sim.simulate_steps`` answering ``code``; returns the list of step counts it was asked for."""
+    asked = []
+
+    def simulate_steps(session, steps, stream=None):
+        asked.append(steps)
+        return Result(result=code, error_message=message), interrupted
+
+    monkeypatch.setattr(sim, "simulate_steps", simulate_steps)
+    return asked
+
+
+def test_a_step_goes_through_the_action_and_says_how_far(monkeypatch, capsys):
+    asked = stepping(monkeypatch, Result.RESULT_OK)
+    assert run(["step", "250"], FakeSession(None)) == EXIT_OK
+    assert asked == [250] and capsys.readouterr().out.strip() == "stepped 250 servo periods (250 ms of sim time)"
+    stepping(monkeypatch, Result.RESULT_INCORRECT_STATE, "the simulation is playing: pause it first")
+    assert run(["step", "5", "--json"], FakeSession(None)) == EXIT_FAILED
+    out = json.loads(capsys.readouterr().out)
+    assert out == {"success": False, "result": "RESULT_INCORRECT_STATE", "result_code": Result.RESULT_INCORRECT_STATE,
+                   "message": "the simulation is playing: pause it first", "steps": 5}
+
+
+def test_ctrl_c_during_a_step_exits_130_with_what_was_done(monkeypatch, capsys):
+    stepping(monkeypatch, Result.RESULT_OK, "canceled after 120 of 5000 steps", interrupted=True)
+    assert run(["step", "5000"], FakeSession(None)) == EXIT_INTERRUPTED
+    assert "canceled after 120 of 5000 steps" in capsys.readouterr().err
+
+
+def test_the_step_progress_line():
+    assert sim.step_line(50, 150, width=8) == "step [##------] 50 of 200 servo periods"
+    assert sim.step_line(0, 0, width=4) == "step [####] 0 of 0 servo periods"
 
 
 @pytest.mark.parametrize("text, words", [("0", "outside [1"), ("-3", "outside [1"), ("2.5", "whole number"),
