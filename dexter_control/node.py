@@ -5,7 +5,6 @@ import math
 import sys
 import threading
 
-import numpy as np
 from rclpy.node import Node
 from diagnostic_msgs.msg import DiagnosticArray
 
@@ -160,24 +159,23 @@ class ControllerNode(Node):
     def _on_state(self, msg):
         self.latest_state = msg
         new_driver = self.state_writers.state(self.state_intake.publisher_count())
-        self._apply(self.pairing.state(stamp_to_ns(msg.header.stamp), msg.position, new_driver), msg)
+        self._apply(self.pairing.state(stamp_to_ns(msg.stamp), msg.position, new_driver), msg)
 
     def _track(self, msg):
-        """One tracker step at the joint state ``msg``, if the running motion is tracked there."""
-        stamp_ns = stamp_to_ns(msg.header.stamp)
+        """One tracker step at the joint state ``msg`` (a StateSample), if the running motion is tracked there."""
+        stamp_ns = stamp_to_ns(msg.stamp)
         if not self.tracker.active or not self.pairing.tracks(stamp_ns):
             return
         # Decimation to rate_hz; a state this motion has been updated at already is not tracked twice.
         if self.last_update_ns is not None and 0 <= stamp_ns - self.last_update_ns < self.min_spacing_ns:
             return
         motion_id = self.tracker.motion.motion_id
-        command, status = self.tracker.update(stamp_ns * 1e-9, np.asarray(msg.position), np.asarray(msg.velocity))
+        command, status = self.tracker.update(stamp_ns * 1e-9, msg.position, msg.velocity)
         self.last_update_ns = stamp_ns
         if command is not None:
-            stamp = msg.header.stamp
-            self.command_pub.publish(self.command_bytes.pack(command, motion_id, stamp.sec, stamp.nanosec))
+            self.command_pub.publish(self.command_bytes.pack(command, motion_id, msg.stamp.sec, msg.stamp.nanosec))
         if status is not None:
-            self._publish_status(status, msg.header.stamp)
+            self._publish_status(status, msg.stamp)
 
     def _publish_status(self, status, stamp):
         msg = MotionStatus(motion_id=status.motion_id, state=status.state, error_code=status.error_code,
