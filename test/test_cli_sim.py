@@ -3,17 +3,20 @@ then each command as a process against a fast-mode suite serving the simulation_
 
 import argparse
 import json
+import signal
+import subprocess
 
 import numpy as np
 import pytest
 from simulation_interfaces.msg import Result, SimulationState, SimulatorFeatures
 from simulation_interfaces.srv import GetSimulationState, GetSimulatorFeatures, ResetSimulation, SetSimulationState
 
-from cli_harness import dexter, dexter_json
+from cli_harness import DEXTER, dexter, dexter_json
 from dexter_cli import sim
 from dexter_cli.common import EXIT_BAD_INPUT, EXIT_FAILED, EXIT_INTERRUPTED, EXIT_OK
 from dexter_cli.main import build_parser
 from dexter_model import RobotModel
+from dexter_testing.client import wait_until
 from dexter_testing.suite import move_arm_q, read_q
 from sim_control import needs_driver_services
 
@@ -236,6 +239,20 @@ def test_pause_step_and_play(playing):
     assert dexter("play").stdout.strip() == "playing"
     refused = dexter("step", 10)
     assert refused.returncode == EXIT_FAILED and "dexter: step refused (" in refused.stderr, refused.stderr
+
+
+@needs_driver_services
+def test_ctrl_c_during_a_step_cancels_it_and_the_simulation_stays_paused(playing):
+    assert set_state(playing, SimulationState.STATE_PAUSED).result == Result.RESULT_OK
+    paused_at = reading_time_s(playing)
+    process = subprocess.Popen([DEXTER, "step", "90000"], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    wait_until(lambda: reading_time_s(playing) > paused_at, 60, what="the first steps")
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=60)
+    assert process.returncode == EXIT_INTERRUPTED and "canceled after" in err, err
+    assert reading_time_s(playing) < paused_at + 90.0
+    state = playing.call(GetSimulationState, "/dexter/get_simulation_state").state.state
+    assert state == SimulationState.STATE_PAUSED
 
 
 def test_without_a_suite_a_command_exits_3():
