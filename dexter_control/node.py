@@ -63,7 +63,8 @@ class ControllerNode(Node):
         self._lock = threading.Lock()
         self.pairing = MotionPairing(StateHistory(
             span_ns=HISTORY_NS, tolerance=math.radians(START_TOLERANCE_DEG),
-            max_velocity=self.model.limits.velocity, driver_gap_ns=DRIVER_GAP_NS))
+            max_velocity=self.model.limits.velocity, driver_gap_ns=DRIVER_GAP_NS,
+            lead_ns=int(1e9 / p.rate_hz) - 1))
         self.command_pub = self.create_publisher(JointCommand, topics.JOINT_COMMAND, topics.RELIABLE)
         self.command_bytes = CommandBytes()  # joint_command published as bytes: the message costs 10x more
         self.status_pub = self.create_publisher(MotionStatus, topics.MOTION_STATUS, topics.STATUS)

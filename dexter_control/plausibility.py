@@ -36,13 +36,20 @@ class StateHistory:
         Joint speed limits, rad/s: a request stamped between two states may lie that far off them.
     driver_gap_ns : int
         Largest forward gap between two states of one driver, ns.
+    lead_ns : int
+        How far after the newest state a request may be stamped and still be checked against it at once, ns:
+        less than one state period. The driver stamps a request with its newest reading, which is a control
+        step after the state it published last when the simulation was paused (or stepped) between two
+        states: the next state may then not come until the simulation plays again, and a request waiting for
+        it would never be answered.
     """
 
-    def __init__(self, span_ns, tolerance, max_velocity, driver_gap_ns):
+    def __init__(self, span_ns, tolerance, max_velocity, driver_gap_ns, lead_ns=0):
         self.span_ns = int(span_ns)
         self.tolerance = float(tolerance)
         self.max_velocity = np.asarray(max_velocity, dtype=float)
         self.driver_gap_ns = int(driver_gap_ns)
+        self.lead_ns = int(lead_ns)
         self._states = deque()
 
     def add(self, stamp_ns, position):
@@ -61,11 +68,12 @@ class StateHistory:
 
     def mismatch(self, stamp_ns, position):
         """Why a request stamped ``stamp_ns`` starting at ``position`` cannot be the driver's; "" when it
-        can; None when it cannot be told yet (no state at or after its stamp has arrived)."""
+        can; None when it cannot be told yet (no state at or after its stamp, or within ``lead_ns`` before it,
+        has arrived)."""
         position = np.asarray(position, dtype=float)
         if position.shape != self.max_velocity.shape or not np.all(np.isfinite(position)):
             return f"start_position must be {self.max_velocity.size} finite values"
-        if not self._states or stamp_ns > self._states[-1][0]:
+        if not self._states or stamp_ns > self._states[-1][0] + self.lead_ns:
             if self._states and stamp_ns > self._states[-1][0] + self.driver_gap_ns:
                 return "stamped after the recent joint_states"
             return None

@@ -81,3 +81,16 @@ def test_a_cleared_history_accepts_no_request_until_a_new_state_comes():
     h.add(0, [0.0, 0.5])
     h.clear()
     assert h.mismatch(0, [0.0, 0.5]) is None
+
+
+def test_a_request_stamped_within_a_state_period_after_the_newest_state_is_checked_at_once():
+    # The driver paused (or stepped) between two states stamps a request with its reading of a later control
+    # step: no state may come until it plays again, so the request is checked against the newest state.
+    h = StateHistory(span_ns=2000 * MS, tolerance=np.radians(0.05), max_velocity=np.full(2, 1.0),
+                     driver_gap_ns=1000 * MS, lead_ns=4 * MS - 1)
+    h.add(0, [0.0, 0.5])
+    h.add(4 * MS, [0.0, 0.5])
+    assert h.mismatch(7 * MS, [0.0, 0.5]) == ""
+    assert h.mismatch(7 * MS, [0.002, 0.5]) == ""  # within the tolerance and what max speed allows in 3 ms
+    assert "J0 is" in h.mismatch(7 * MS, [0.01, 0.5])
+    assert h.mismatch(8 * MS, [0.0, 0.5]) is None  # a whole period on: the state at its stamp is awaited

@@ -204,6 +204,21 @@ def test_a_move_requested_while_paused_waits_and_a_stepped_motion_equals_a_playe
     assert all(played[k] == stepped[k] for k in common), "the stepped motion differs from the played one"
 
 
+def test_a_move_requested_while_paused_between_two_states_is_accepted(fresh):
+    """Paused a control step after a state (the next state is 3 steps away): the request carries that step's
+    reading, which no state published yet shows; it is accepted all the same, waits, and runs once played."""
+    assert set_state(fresh, SimulationState.STATE_PAUSED).result == Result.RESULT_OK
+    t0, _ = reading(fresh)
+    while round(1000.0 * reading(fresh)[0]) % 4 != 1:  # one control step after a published state (every 4)
+        assert step(fresh, 1).result == Result.RESULT_OK
+    paused_at = reading(fresh)[0]
+    answer = move_arm_q(fresh, Q_AWAY, 1.0, wait=False, timeout=30.0)
+    assert answer.success, answer.message
+    assert reading(fresh)[0] == paused_at  # accepted while paused: nothing stepped
+    assert set_state(fresh, SimulationState.STATE_PLAYING).result == Result.RESULT_OK
+    wait_until(lambda: np.allclose(reading(fresh)[1], Q_AWAY, atol=0.05), 120.0, what="the arm at the goal")
+
+
 def test_a_reset_ends_the_running_motion_and_returns_the_arm(fresh, suite):
     clock = fresh.collect(Clock, "/clock", depth=100000)
     tf = fresh.collect(TFMessage, "/tf", depth=1000)
