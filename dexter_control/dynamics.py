@@ -5,9 +5,15 @@ controller knows the robot only through the configuration, as a real
 controller would know it through its identified model.
 """
 
+import numpy as np
 import pybullet
 
 from dexter_model.urdf import build_urdf, load_into_pybullet
+
+
+def _floats(values):
+    """``values`` as a list of Python floats (PyBullet's argument), without a Python loop."""
+    return np.asarray(values, dtype=float).tolist()
 
 
 class DynamicsModel:
@@ -30,12 +36,12 @@ class DynamicsModel:
 
     def inverse_dynamics(self, q, qd, qdd):
         """``B(q) qdd + C(q, qd) qd + g(q)``, N m."""
-        return pybullet.calculateInverseDynamics(self.body, list(map(float, q)), list(map(float, qd)),
-                                                 list(map(float, qdd)), physicsClientId=self.client)
+        return pybullet.calculateInverseDynamics(self.body, _floats(q), _floats(qd), _floats(qdd),
+                                                 physicsClientId=self.client)
 
     def gravity(self, q):
         """``g(q)``, N m."""
-        return pybullet.calculateInverseDynamics(self.body, list(map(float, q)), self._zeros, self._zeros,
+        return pybullet.calculateInverseDynamics(self.body, _floats(q), self._zeros, self._zeros,
                                                  physicsClientId=self.client)
 
     def close(self):

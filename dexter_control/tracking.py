@@ -125,6 +125,8 @@ class _Motion:
     last_status: float = -math.inf
     errors: np.ndarray = field(default_factory=lambda: np.zeros(0))
     start_offset: np.ndarray = None  # compensation: estimated links at the start minus the plan's start, rad
+    #: The path tolerances with inf for the unchecked joints (rad, rad/s): one comparison a state finds no violation.
+    path_bounds: tuple = (np.inf, np.inf)
     desired: tuple = (None, None)
     actual: tuple = (None, None)
 
@@ -245,6 +247,9 @@ class Tracker:
                               0.0 if followed else self.tolerances.settle_time,
                               self.feedback_period if followed else self.status_period, followed,
                               start_time=start_time, errors=np.zeros(self.model.n))
+        limits = self.motion.limits
+        self.motion.path_bounds = tuple(np.where(tolerance > 0.0, tolerance, np.inf)
+                                        for tolerance in (limits.path_position, limits.path_velocity))
         return preempted, self._status(MotionState.ACCEPTED, self.motion.errors, f"trajectory of {trajectory.duration:.3f} s")
 
     def stop(self, motion_id):
@@ -300,7 +305,10 @@ class Tracker:
         m.errors = errors
         m.max_error = max(m.max_error, float(np.abs(errors).max()))
         m.desired, m.actual = (reference.copy(), QD[0].copy()), (np.array(q, dtype=float), np.array(qd, dtype=float))
-        violation = self._path_violation(m.limits, errors, QD[0] - qd)
+        velocity_errors = QD[0] - qd
+        violation = ""
+        if (np.abs(errors) > m.path_bounds[0]).any() or (np.abs(velocity_errors) > m.path_bounds[1]).any():
+            violation = self._path_violation(m.limits, errors, velocity_errors)
         if violation:
             return self._end(MotionState.ABORTED, errors, f"path tolerance violated: {violation}; arm holding",
                              error_code=ErrorCode.PATH_TOLERANCE_VIOLATED)
