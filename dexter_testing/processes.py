@@ -7,6 +7,7 @@ the logs of the processes of one stretch of a run (a test) to a folder of one's 
 """
 
 import atexit
+import collections
 import os
 import shutil
 import signal
@@ -22,6 +23,8 @@ PROBLEM_MARKERS = ("Traceback", "Error", "error:", "Exception", "exception")
 
 _running = []
 _started = []
+#: How many node processes this interpreter started, per console script (the session summary prints them).
+NODE_STARTS = collections.Counter()
 
 
 def _stop_at_exit():
@@ -220,3 +223,4 @@ class NodeProcess(ChildProcess):
         for key, value in (params or {}).items():
             args += ["-p", f"{key}:={value}"]
         super().__init__(args, executable)
+        NODE_STARTS[executable] += 1

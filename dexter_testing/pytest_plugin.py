@@ -14,6 +14,7 @@ its failure report names the folder (section "node logs").
 
 import os
 import re
+import sys
 
 from .environment import DOMAIN, TEST_DOMAINS, isolate
 
@@ -129,8 +130,14 @@ def pytest_runtest_teardown(item, nextitem):
 
 
 def pytest_terminal_summary(terminalreporter, exitstatus, config):
-    """How many joint_states messages the invariants were checked on, per topic."""
+    """How many joint_states messages the invariants were checked on, per topic, and how many suites and
+    driver processes the session started (``dexter up`` and the processes of other tools not counted)."""
     checked = config.stash.get(_CHECKED, None)
     if checked is not None:
         counts = ", ".join(f"{count} on {topic}" for topic, count in sorted(checked.items())) or "none"
         terminalreporter.write_line(f"joint_states invariants checked on {counts}")
+        from .processes import NODE_STARTS
+
+        suite = sys.modules.get(f"{__package__}.suite")  # not imported: no suite was started
+        terminalreporter.write_line(f"suite starts: {suite.Suite.starts if suite else 0} "
+                                    f"(driver processes: {NODE_STARTS['dexter_driver']})")

@@ -21,6 +21,9 @@ class Suite:
         Start the planner / the controller.
     """
 
+    #: How many suites this interpreter started (the test session's summary prints it).
+    starts = 0
+
     def __init__(self, driver_params=None, planner=True, controller=True, controller_params=None):
         params = {"mode": "fast"}
         params.update(driver_params or {})
@@ -29,6 +32,7 @@ class Suite:
             self.nodes["planner"] = NodeProcess("dexter_planner")
         if controller:
             self.nodes["controller"] = NodeProcess("dexter_controller", controller_params)
+        Suite.starts += 1
 
     def output(self):
         """The logs of every node, each under its name."""
