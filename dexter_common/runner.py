@@ -20,7 +20,8 @@ def run_node(node_factory, args=None, executor_factory=None):
     Returns
     -------
     int
-        Process exit code: 1 when the node failed (start-up included), 0 when it was stopped (Ctrl-C,
+        Process exit code: 1 when the node failed (start-up included, and a thread of the node that shut the
+        context down on an error it names in the node's ``failure`` attribute), 0 when it was stopped (Ctrl-C,
         SIGTERM, ``rclpy.shutdown``), also if rclpy raised something else once the context was shut down.
     """
     ensure_localhost_discovery()
@@ -47,6 +48,10 @@ def run_node(node_factory, args=None, executor_factory=None):
             # ExternalShutdownException: the node was stopping as asked, so this is a clean stop, said once.
             print(f"note: {type(error).__name__} raised while shutting down, ignored: {error}", file=sys.stderr)
     finally:
+        failure = getattr(node, "failure", None)
+        if failure:
+            print(f"error: {failure}", file=sys.stderr)
+            code = 1
         if node is not None:
             close = getattr(node, "close", None)
             if close is not None:

@@ -198,6 +198,11 @@ class ControllerNode(Node):
         self.diagnostics_pub.publish(drops_status(f"{self.get_fully_qualified_name()}: received messages",
                                                   self.drops, stamp))
 
+    @property
+    def failure(self):
+        """What stopped the node on an error in its state intake, or "" (the process then exits 1)."""
+        return self.state_intake.failure
+
     def close(self):
         """Stop the state intake, then release the dynamics model."""
         self.state_intake.close()

@@ -94,6 +94,8 @@ class StateIntake:
                                                          raw=True)
         self._wait_set = EntityWaitSet(node.context, subscriptions=[self.subscription])
         self._running = True
+        #: What stopped the thread on an error ("" while it runs or after a clean stop).
+        self.failure = ""
         self._thread = threading.Thread(target=self._loop, name="joint-states", daemon=True)
 
     def start(self):
@@ -113,9 +115,11 @@ class StateIntake:
                 while data is not None and self._running:
                     self.on_state(read_joint_state(data))
                     data = take_message(self.subscription)
-        except Exception:  # noqa: BLE001 - a wait or take racing the shutdown is expected; anything else is not
+        except Exception as error:  # noqa: BLE001 - a wait or take racing the shutdown is expected; anything else is not
             if self.context.ok() and self._running:
-                # A controller that no longer answers states must not linger as if it did: stop the node.
+                # A controller that no longer answers states must not linger as if it did: stop the node, which
+                # then exits 1 naming the error (dexter_common.runner reads ``failure``).
+                self.failure = f"joint_states intake stopped: {type(error).__name__}: {error}"
                 rclpy.try_shutdown(context=self.context)
                 raise
 

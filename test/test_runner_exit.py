@@ -20,6 +20,10 @@ PROGRAM = textwrap.dedent("""
             self.node = node
 
         def spin(self):
+            if sys.argv[1] == "thread-failed":
+                self.node.failure = "joint_states intake stopped: ValueError: bad bytes"
+                rclpy.shutdown()  # what the failing thread does, so that the node does not linger
+                return
             if sys.argv[1] == "shut-down-first":
                 rclpy.shutdown()  # what rclpy's SIGINT / SIGTERM handler does to the context
             raise RuntimeError("Unable to convert call argument '0' to Python object")
@@ -45,3 +49,11 @@ def test_an_error_raised_after_a_signal_shut_the_context_down_is_a_clean_stop():
     assert result.returncode == 0, result.stderr
     assert "error:" not in result.stderr
     assert "note: RuntimeError raised while shutting down, ignored: Unable to convert call argument" in result.stderr
+
+
+def test_a_thread_that_shut_the_node_down_on_an_error_exits_1_and_names_it():
+    # The controller's joint_states intake thread shuts the context down when it fails: the executor then
+    # returns as on a stop, and the node's failure says it was not one.
+    result = run("thread-failed")
+    assert result.returncode == 1, result.stderr
+    assert "error: joint_states intake stopped: ValueError: bad bytes" in result.stderr
