@@ -108,8 +108,10 @@ def test_a_step_advances_exactly_n_control_periods(fresh):
     assert reading(fresh)[0] == pytest.approx(t0 + 0.251, abs=1e-9)
     assert sim_state(fresh) == SimulationState.STATE_PAUSED
     # /clock goes out with each state (every 4 ms): the last one at most a state period before the reading.
-    time.sleep(0.5)
-    assert 0 <= round(1e9 * (t0 + 0.251)) - stamp_of(clock[-1]) < 4_000_000
+    end_ns = round(1e9 * (t0 + 0.251))
+    wait_until(lambda: clock and end_ns - stamp_of(clock[-1]) < 4_000_000, 30.0, what="the last /clock of the steps")
+    time.sleep(0.2)  # nothing later may follow
+    assert 0 <= end_ns - stamp_of(clock[-1]) < 4_000_000
 
 
 def stamp_of(clock_msg):
