@@ -44,10 +44,14 @@ DRIVER_PARTS = (
     ("paused / paced", ("ServoLoop.for_book", "servo_loop.py")),
     ("paused / paced", ("Pacer.pace", "pacing.py")),
 )
-#: The parts of the controller's state callback (``ControllerNode._on_state``), looked for in this order.
-STATE_CALLBACK_PARTS = (
+#: The parts of the controller's joint_states thread (``StateIntake._loop``: it takes each state, tracks it and
+#: publishes the command), looked for in this order.
+CONTROLLER_PARTS = (
+    ("idle", ("EntityWaitSet.wait", "rcl_wait.py")),
+    ("take", ("take_message", "rcl_wait.py")),
+    ("take", ("read_joint_state", "state_intake.py")),
     ("compute", ("Tracker.update", "tracking.py")),
-    ("publish", ("command_message", "messages.py")),
+    ("publish", ("CommandBytes.pack", "messages.py")),
     ("publish", ("Publisher.publish", "publisher.py")),
 )
 
@@ -230,29 +234,11 @@ def driver_profile(counts):
 
 
 def controller_profile(counts):
-    """The controller's executor thread (stacks through ``spin_once``), by part: the executor's take, the
-    state callback's compute, publish and rest, other callbacks (timers, trajectories, requests), the rest of
-    the executor, and idle (blocked in the executor's wait)."""
-    blocked = _lines_with("rclpy.executors", "wait_set.wait(")
-    shares, total = Counter(), 0
-    for stack, count in counts.items():
-        if "spin_once (" not in stack:
-            continue
-        total += count
-        leaf = stack.rsplit(";", 1)[-1]
-        if leaf.startswith("Executor._wait_for_ready_callbacks (") and any(
-                leaf.endswith(f":{line})") for line in blocked):
-            part = "idle"
-        elif "Executor._take_subscription (" in stack:
-            part = "take"
-        elif "ControllerNode._on_state (" in stack:
-            part = classify(stack, STATE_CALLBACK_PARTS, "state callback, other")
-        elif "await_or_execute (" in stack:
-            part = "other callbacks"
-        else:
-            part = "executor, other"
-        shares[part] += count
-    return shares, total
+    """The controller's joint_states thread (stacks through ``StateIntake._loop``), by part: the take of a state
+    (raw bytes and their reading), the tracker's compute, the command's packing and publish, the rest of the
+    state's handling, and idle (blocked in the wait set). Requests, trajectories and timers run on the executor
+    thread, apart from the state period's path."""
+    return thread_parts(counts, "StateIntake._loop (", CONTROLLER_PARTS, "state handling, other")
 
 
 def _lines_with(module, text):

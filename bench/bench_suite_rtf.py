@@ -108,7 +108,7 @@ def cycle_section(result, floors):
     measured = {kind: [leg for m in result.moves if m.ok and m.move.kind == kind for leg in m.legs] for kind in KINDS}
     profiled = {kind: result.profile.get(kind, {}).get("legs", []) for kind in KINDS}
     sampled = "py-spy: share of the thread's samples x wall per state"
-    on_path = ("take", "compute", "publish", "state callback, other", "executor, other")
+    on_path = ("take", "compute", "publish", "state handling, other")
     rows = []
 
     def add(label, how, cell):
@@ -155,7 +155,6 @@ def cycle_section(result, floors):
             ("publish, rest", "driver publish, rest (/clock, optional streams)", ""),
             ("wait for the command", "driver waiting for the command", "")):
         add(label, sampled + how, sampled_part("driver", name))
-    add("controller, other callbacks (timers, trajectories)", sampled, sampled_part("controller", "other callbacks"))
     for node in ("driver", "controller"):
         groups = sorted({g for kind in KINDS for g, s in result.thread_cpu_s[kind][node].items() if s > 0})
         for group in groups:
