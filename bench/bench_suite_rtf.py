@@ -25,7 +25,7 @@ DDS profile variables removed):
 3. **Per cycle** (``_cycle``): where one state period's wall time goes. The
    legs from the DDS source timestamps of joint_states and joint_command seen
    by the bench (over the measured moves); the parts from py-spy samples of
-   the driver's loop thread and the controller's executor during one extra
+   the driver's loop thread and the controller's joint_states thread during one extra
    move of each kind (not counted above; ``--no-profile`` to skip); the hops
    are what the legs leave; the CPU of each thread of the two nodes per state.
 4. **Totals**: CPU s of each node per sim s over the measured moves (from
