@@ -185,6 +185,33 @@ def test_stop_brings_a_moving_arm_to_rest_and_holds(model):
         core.close()
 
 
+def test_a_time_restart_while_tracking_holds_the_reference_it_was_at_and_time_starts_from_0(model):
+    # A command's horizon is timed on the old time line: it gives way to a hold of its reference at that step
+    # (as a hold command would), not of the measured position, which lags the reference while the arm moves.
+    core = DriverCore(model)
+    try:
+        q0 = core.measurement().position.copy()
+        times = np.arange(0.0, 1.0, 0.004)
+        ramp = np.tile(q0, (times.size, 1))
+        ramp[:, 0] += 0.3 * times
+        vel = np.zeros_like(ramp)
+        vel[:, 0] = 0.3
+        core.command(core.time, times, ramp.ravel(), vel.ravel(), np.zeros(ramp.size))
+        for _ in range(300):
+            core.step()
+        t = core.time
+        reference = np.interp(t, times, ramp[:, 0])
+        assert abs(core.measurement().position[0] - reference) > 1e-4  # the arm lags the moving reference
+        core.restart_time()
+        assert core.time == 0.0 and core.measurement().stamp_ns == 0 and not core.tracking
+        for _ in range(2000):
+            core.step()
+        assert abs(core.measurement().position[0] - reference) < np.radians(0.01)
+        assert abs(core.measurement().velocity[0]) < 1e-3
+    finally:
+        core.close()
+
+
 class FakeClock:
     def __init__(self):
         self.now = 0.0

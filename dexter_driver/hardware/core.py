@@ -158,12 +158,13 @@ class DriverCore:
                                         np.asarray(holding, dtype=float).tolist(), self.sim.link_state())
 
     def restart_time(self):
-        """Simulated time starts again from 0 (loop thread only); the arm holds where it is measured: a command
-        or stop ramp, timed on the old time line, is dropped (held as at the end of a controlled stop)."""
+        """Simulated time starts again from 0 (loop thread only). A command or stop ramp, timed on the old time
+        line, gives way to a hold of its reference at this step, as a hold command would (bumpless: the
+        feed-forward goes into the integrators), so that the arm stays where it was going."""
         self._slot.take()
         m = self._measurement
         if self._horizon is not None:
-            self._enter_hold(m.values[0], stopped=True)
+            self._enter_hold(self._horizon.sample_lists(self.time)[0])
         self._forget_commands()
         self._steps = 0
         with self._lock:
