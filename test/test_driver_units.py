@@ -164,18 +164,25 @@ def test_refused_command_leaves_the_arm_holding(model):
         core.close()
 
 
+def ramp_j0_for_300_steps(core):
+    """Command J0 along a 0.3 rad/s ramp from where the arm is (1 s of samples) and run 300 steps of it;
+    returns the sample times (s) and positions (rad) commanded."""
+    q0 = core.measurement().position.copy()
+    times = np.arange(0.0, 1.0, 0.004)
+    ramp = np.tile(q0, (times.size, 1))
+    ramp[:, 0] += 0.3 * times
+    vel = np.zeros_like(ramp)
+    vel[:, 0] = 0.3
+    core.command(core.time, times, ramp.ravel(), vel.ravel(), np.zeros(ramp.size))
+    for _ in range(300):
+        core.step()
+    return times, ramp
+
+
 def test_stop_brings_a_moving_arm_to_rest_and_holds(model):
     core = DriverCore(model)
     try:
-        q0 = core.measurement().position.copy()
-        times = np.arange(0.0, 1.0, 0.004)
-        ramp = np.tile(q0, (times.size, 1))
-        ramp[:, 0] += 0.3 * times
-        vel = np.zeros_like(ramp)
-        vel[:, 0] = 0.3
-        core.command(core.time, times, ramp.ravel(), vel.ravel(), np.zeros(ramp.size))
-        for _ in range(300):
-            core.step()
+        ramp_j0_for_300_steps(core)
         core.stop()
         for _ in range(1500):
             core.step()
@@ -190,15 +197,7 @@ def test_a_time_restart_while_tracking_holds_the_reference_it_was_at_and_time_st
     # (as a hold command would), not of the measured position, which lags the reference while the arm moves.
     core = DriverCore(model)
     try:
-        q0 = core.measurement().position.copy()
-        times = np.arange(0.0, 1.0, 0.004)
-        ramp = np.tile(q0, (times.size, 1))
-        ramp[:, 0] += 0.3 * times
-        vel = np.zeros_like(ramp)
-        vel[:, 0] = 0.3
-        core.command(core.time, times, ramp.ravel(), vel.ravel(), np.zeros(ramp.size))
-        for _ in range(300):
-            core.step()
+        times, ramp = ramp_j0_for_300_steps(core)
         t = core.time
         reference = np.interp(t, times, ramp[:, 0])
         assert abs(core.measurement().position[0] - reference) > 1e-4  # the arm lags the moving reference
