@@ -174,3 +174,21 @@ def test_a_refused_move_opens_nothing_and_is_reported_without_a_state(runner):
 ])
 def test_each_end_of_a_motion_has_its_move_arm_error_code(outcome, canceled, code):
     assert result_code(outcome, canceled) == code
+
+
+def test_cancel_run_stops_only_the_goal_whose_motion_has_an_id():
+    from dexter_driver.motions.goal_run import GoalRun, cancel_run
+
+    stopped = []
+
+    def stop(message, motion_id):
+        stopped.append((message, motion_id))
+
+    running, waiting = GoalRun(), GoalRun()
+    running.opened(7)
+    runs = {b"a": running, b"b": waiting}
+    cancel_run(runs, b"a", stop, "canceled")
+    cancel_run(runs, b"b", stop, "canceled")  # no id yet: its opener stops it
+    cancel_run(runs, b"gone", stop, "canceled")
+    assert stopped == [("canceled", 7)]
+    assert running.cancel_requested and waiting.cancel_requested and waiting.opened(8)

@@ -34,7 +34,7 @@ from dexter_interfaces.msg import MotionRequest, MotionStatus
 from dexter_model.motion_state import ErrorCode
 from dexter_model.trajectory_goal import GoalPoint, JointToleranceSpec, check_trajectory_goal
 
-from .goal_run import GoalRun
+from .goal_run import GoalRun, cancel_run
 
 Result = FollowJointTrajectory.Result
 
@@ -183,10 +183,7 @@ class FollowTrajectoryServer:
     def _cancel(self, goal_handle):
         # Only this goal's motion is stopped: a preempted goal's cancel leaves its successor alone
         # (MoveRunner.stop does nothing unless that motion is the running one).
-        run = self._runs.get(bytes(goal_handle.goal_id.uuid))
-        motion_id = run.cancel() if run is not None else None
-        if motion_id is not None:
-            self.moves.stop(CANCELED_MESSAGE, motion_id=motion_id)
+        cancel_run(self._runs, bytes(goal_handle.goal_id.uuid), self.moves.stop, CANCELED_MESSAGE)
         return CancelResponse.ACCEPT
 
     def destroy(self):

@@ -40,3 +40,13 @@ class GoalRun:
         with self._lock:
             self._cancel_requested = True
             return self._motion_id
+
+
+def cancel_run(runs, goal_id, stop, message):
+    """The cancel of goal ``goal_id`` (a key of ``runs``, goal id -> :class:`GoalRun`): stops exactly that goal's
+    motion, with ``stop(message, motion_id=...)``, once it has an id; before, the opener stops it (see
+    :meth:`GoalRun.opened`). A goal with no run (not executing yet, or ended) has nothing to stop."""
+    run = runs.get(goal_id)
+    motion_id = run.cancel() if run is not None else None
+    if motion_id is not None:
+        stop(message, motion_id=motion_id)

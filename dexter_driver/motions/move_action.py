@@ -25,7 +25,7 @@ from dexter_interfaces.action import MoveArm
 from dexter_model.motion_state import ErrorCode, MotionState
 from dexter_model.pose import pose_to_transform, rotation_error, wrap_angle
 
-from .goal_run import GoalRun
+from .goal_run import GoalRun, cancel_run
 from .moves import cartesian_goal, joint_goal
 
 Goal, Result = MoveArm.Goal, MoveArm.Result
@@ -151,10 +151,7 @@ class MoveArmServer:
     def _cancel(self, handle):
         # A goal not executing yet ends canceled when it starts; one whose motion has no id yet stops it
         # as soon as it gets one (GoalRun.opened).
-        run = self._runs.get(bytes(handle.goal_id.uuid))
-        motion_id = run.cancel() if run is not None else None
-        if motion_id is not None:
-            self._moves.stop(CANCELED_MESSAGE, motion_id=motion_id)
+        cancel_run(self._runs, bytes(handle.goal_id.uuid), self._moves.stop, CANCELED_MESSAGE)
         return CancelResponse.ACCEPT
 
     async def _execute(self, handle):
